@@ -1,0 +1,32 @@
+"""``cpgquad-urdf``: write the URDF of one morphology, e.g.
+
+cpgquad-urdf morphology.hind_leg_length=1.2 out=robots/
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from cpgquad.apps.errors import report_bad_input
+from cpgquad.config import morphology_from_config, register_configs
+from cpgquad.morphology import RobotSpec
+from cpgquad.urdf import write_urdf
+
+register_configs()
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="urdf")
+@report_bad_input("cpgquad-urdf")
+def main(cfg: DictConfig) -> Path:
+    morphology = morphology_from_config(cfg)
+    robot = RobotSpec(**cfg.robot)
+    path = write_urdf(morphology, robot, Path(cfg.out).expanduser())
+    print(path)
+    return path
+
+
+if __name__ == "__main__":
+    main()

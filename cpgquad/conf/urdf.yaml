@@ -1,0 +1,16 @@
+# cpgquad-urdf: write the URDF of one morphology into `out` and print its path.
+defaults:
+  - robot: mg90s_pla
+  - sim: pybullet
+  - morphology: nominal
+  - override hydra/job_logging: stdout
+  - _self_
+
+out: .
+
+hydra:
+  run:
+    dir: .
+  output_subdir: null
+  job:
+    chdir: false

@@ -1,0 +1,149 @@
+"""Classical quadruped gaits as CPG phase vectors, and the ``gait.json`` record.
+
+Leg order everywhere is the paper's i = 1..4: FL, FR, HL, HR. A gait is the vector of the four
+oscillator phases ``varphi_i`` in radians; only differences matter (eq 15). With
+``theta_i = x_i + r_i cos(phi_i)`` a leg whose phase is larger by ``d`` reaches its forward-most
+angle ``d / (2 pi f)`` seconds earlier.
+
+- walk (wave gait): one leg after another, a quarter cycle apart, in the lateral sequence
+  FL -> HR -> FR -> HL (§V-C3);
+- trot: diagonal pairs (FL+HR, FR+HL) in phase, half a cycle between the pairs;
+- pace: same-side pairs (FL+HL, FR+HR) in phase, half a cycle between the pairs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cpgquad.cpg import CPG, CPGParams
+from cpgquad.morphology import Morphology
+
+LEG_NAMES = ("FL", "FR", "HL", "HR")
+
+CLASSICAL_GAITS: dict[str, np.ndarray] = {
+    "walk": np.array([0.0, math.pi, -math.pi / 2, math.pi / 2]),
+    "trot": np.array([0.0, math.pi, math.pi, 0.0]),
+    "pace": np.array([0.0, math.pi, 0.0, math.pi]),
+}
+
+GAIT_FILE_FORMAT = "cpgquad-gait/1"
+
+
+def classical_gait(name: str) -> np.ndarray:
+    """The phase vector of a classical gait; a clear error names the allowed gaits."""
+    try:
+        return CLASSICAL_GAITS[name].copy()
+    except KeyError:
+        raise ValueError(
+            f"unknown gait {name!r}; allowed: {', '.join(sorted(CLASSICAL_GAITS))}"
+        ) from None
+
+
+def steady_cycle(params: CPGParams, phases: Sequence[float], warmup_cycles: int = 20) -> np.ndarray:
+    """One cycle of joint targets, shape (N, 4), after the CPG has settled on ``phases``.
+
+    The CPG starts at rest (zero phases, amplitude and offset) and runs ``warmup_cycles``
+    whole cycles first; with the paper's gains the transient is gone after about 0.3 s.
+    """
+    cpg = CPG.from_params(params)
+    for _ in range(warmup_cycles):
+        cpg.cycle(phases)
+    return cpg.cycle(phases)
+
+
+@dataclass(frozen=True)
+class GaitRecord:
+    """What ``gait.json`` holds: a body, the phases of its gait and the CPG that plays them.
+
+    ``joint_targets`` is one steady cycle of the CPG output in radians (shape (N, 4), leg order
+    FL, FR, HL, HR), in the simulator's sign convention: a positive angle swings the foot
+    forward (+x) on every leg. The hardware export mirrors left and right servos itself.
+    """
+
+    morphology: Morphology
+    phases: tuple[float, float, float, float]
+    cpg: CPGParams = field(default_factory=CPGParams)
+    name: str = "gait"
+    joint_targets: tuple[tuple[float, ...], ...] = ()
+    metrics: Mapping[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def create(
+        cls,
+        morphology: Morphology,
+        phases: Sequence[float],
+        cpg: CPGParams | None = None,
+        name: str = "gait",
+        metrics: Mapping[str, float] | None = None,
+    ) -> GaitRecord:
+        """Build a record and compute its steady cycle of joint targets."""
+        params = cpg or CPGParams()
+        phase_tuple = tuple(float(p) for p in np.asarray(phases, dtype=float).reshape(-1))
+        if len(phase_tuple) != 4 or not all(math.isfinite(p) for p in phase_tuple):
+            raise ValueError(
+                f"gait phases must be 4 finite numbers (FL, FR, HL, HR); got {phases!r}"
+            )
+        targets = steady_cycle(params, phase_tuple)
+        return cls(
+            morphology=morphology,
+            phases=phase_tuple,  # type: ignore[arg-type]
+            cpg=params,
+            name=name,
+            joint_targets=tuple(tuple(float(v) for v in row) for row in targets),
+            metrics=dict(metrics or {}),
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "format": GAIT_FILE_FORMAT,
+            "name": self.name,
+            "legs": list(LEG_NAMES),
+            "morphology": self.morphology.to_dict(),
+            "phases": list(self.phases),
+            "cpg": asdict(self.cpg),
+            "joint_targets": [list(row) for row in self.joint_targets],
+            "metrics": dict(self.metrics),
+        }
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the record as JSON atomically (temporary file, then rename)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        text = json.dumps(self.to_dict(), indent=2)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with os.fdopen(fd, "w") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> GaitRecord:
+        """Read a ``gait.json``; a missing or malformed file raises ``ValueError`` naming it."""
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+            record = cls(
+                morphology=Morphology.from_dict(data["morphology"]),
+                phases=tuple(float(p) for p in data["phases"]),  # type: ignore[arg-type]
+                cpg=CPGParams(**data["cpg"]),
+                name=str(data.get("name", path.stem)),
+                joint_targets=tuple(tuple(float(v) for v in row) for row in data["joint_targets"]),
+                metrics=dict(data.get("metrics", {})),
+            )
+        except FileNotFoundError:
+            raise ValueError(f"gait file {str(path)!r} does not exist") from None
+        except (json.JSONDecodeError, KeyError, TypeError) as err:
+            raise ValueError(
+                f"gait file {str(path)!r} is not a valid {GAIT_FILE_FORMAT} file: {err}"
+            ) from None
+        if len(record.phases) != 4:
+            raise ValueError(f"gait file {str(path)!r}: 'phases' must hold 4 numbers")
+        return record

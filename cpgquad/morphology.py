@@ -1,0 +1,223 @@
+"""The body being optimised: six scale factors (xi1..xi6) and the nominal robot they scale."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+MORPHOLOGY_FIELDS: tuple[str, ...] = (
+    "body_width",
+    "body_length",
+    "front_leg_length",
+    "front_leg_radius",
+    "hind_leg_length",
+    "hind_leg_radius",
+)
+"""xi1..xi6 in the paper's order (§III-A)."""
+
+DEFAULT_SCALE_RANGE = (0.8, 1.2)
+
+
+def _check_finite(owner: str, name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{owner}: {name} = {value!r} is not a number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{owner}: {name} = {number!r} is not finite")
+    return number
+
+
+@dataclass(frozen=True)
+class MorphologyBounds:
+    """Allowed range of each scale factor; the search space of the morphology optimisers."""
+
+    low: tuple[float, ...] = (DEFAULT_SCALE_RANGE[0],) * 6
+    high: tuple[float, ...] = (DEFAULT_SCALE_RANGE[1],) * 6
+
+    def __post_init__(self) -> None:
+        for side in ("low", "high"):
+            values = tuple(getattr(self, side))
+            if len(values) != len(MORPHOLOGY_FIELDS):
+                raise ValueError(
+                    f"MorphologyBounds: {side} has {len(values)} values, expected 6 "
+                    f"({', '.join(MORPHOLOGY_FIELDS)})"
+                )
+            object.__setattr__(
+                self,
+                side,
+                tuple(
+                    _check_finite("MorphologyBounds", f"{side}[{n}]", v)
+                    for n, v in zip(MORPHOLOGY_FIELDS, values, strict=True)
+                ),
+            )
+        for name, lo, hi in zip(MORPHOLOGY_FIELDS, self.low, self.high, strict=True):
+            if lo <= 0:
+                raise ValueError(
+                    f"MorphologyBounds: {name} lower bound {lo} must be > 0 (a scale factor)"
+                )
+            if lo > hi:
+                raise ValueError(
+                    f"MorphologyBounds: {name} bounds are inverted: low {lo} > high {hi}"
+                )
+
+    @classmethod
+    def from_mapping(cls, ranges: Mapping[str, Sequence[float]]) -> MorphologyBounds:
+        """Bounds from ``{field: [low, high]}``; every field must be given, no others."""
+        unknown = sorted(set(ranges) - set(MORPHOLOGY_FIELDS))
+        missing = [n for n in MORPHOLOGY_FIELDS if n not in ranges]
+        if unknown or missing:
+            raise ValueError(
+                f"MorphologyBounds: unknown fields {unknown} / missing fields {missing}; "
+                f"allowed: {', '.join(MORPHOLOGY_FIELDS)}"
+            )
+        for name in MORPHOLOGY_FIELDS:
+            if len(ranges[name]) != 2:
+                raise ValueError(
+                    f"MorphologyBounds: {name} must be [low, high], got {list(ranges[name])}"
+                )
+        return cls(
+            low=tuple(float(ranges[n][0]) for n in MORPHOLOGY_FIELDS),
+            high=tuple(float(ranges[n][1]) for n in MORPHOLOGY_FIELDS),
+        )
+
+    def as_dict(self) -> dict[str, tuple[float, float]]:
+        """``{field: (low, high)}``, e.g. the ``pbounds`` of ``bayes_opt``."""
+        return {
+            n: (lo, hi) for n, lo, hi in zip(MORPHOLOGY_FIELDS, self.low, self.high, strict=True)
+        }
+
+    def sample(self, rng: np.random.Generator) -> Morphology:
+        """A morphology drawn uniformly within the bounds."""
+        return Morphology.from_array(rng.uniform(self.low, self.high), bounds=self)
+
+
+@dataclass(frozen=True)
+class Morphology:
+    """Scale factors xi1..xi6 applied to the nominal robot (:class:`RobotSpec`).
+
+    Fields are in the paper's order; ``to_array`` and ``from_array`` use that order. Values
+    are checked against ``bounds`` (0.8-1.2 for each factor unless given): a ``ValueError``
+    names the field, the value and the allowed range.
+    """
+
+    body_width: float = 1.0
+    body_length: float = 1.0
+    front_leg_length: float = 1.0
+    front_leg_radius: float = 1.0
+    hind_leg_length: float = 1.0
+    hind_leg_radius: float = 1.0
+    bounds: MorphologyBounds = field(default_factory=MorphologyBounds, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for n, lo, hi in zip(MORPHOLOGY_FIELDS, self.bounds.low, self.bounds.high, strict=True):
+            value = _check_finite("Morphology", n, getattr(self, n))
+            if not lo <= value <= hi:
+                raise ValueError(f"Morphology: {n} = {value!r} is outside its bounds [{lo}, {hi}]")
+            object.__setattr__(self, n, value)
+
+    @classmethod
+    def nominal(cls) -> Morphology:
+        """The unscaled robot: every factor 1."""
+        return cls()
+
+    @classmethod
+    def from_array(
+        cls, values: Iterable[float], bounds: MorphologyBounds | None = None
+    ) -> Morphology:
+        """A morphology from 6 numbers in the paper's order (xi1..xi6)."""
+        try:
+            array = np.asarray(values, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"Morphology: expected 6 numbers ({', '.join(MORPHOLOGY_FIELDS)}), got {values!r}"
+            ) from None
+        if array.shape[0] != len(MORPHOLOGY_FIELDS):
+            raise ValueError(
+                f"Morphology: expected 6 scale factors ({', '.join(MORPHOLOGY_FIELDS)}), "
+                f"got {array.shape[0]}: {array.tolist()!r}"
+            )
+        kwargs = dict(zip(MORPHOLOGY_FIELDS, array.tolist(), strict=True))
+        return cls(**kwargs, bounds=bounds or MorphologyBounds())
+
+    @classmethod
+    def from_dict(
+        cls, values: Mapping[str, float], bounds: MorphologyBounds | None = None
+    ) -> Morphology:
+        """A morphology from ``{field: value}`` with exactly the six fields."""
+        unknown = sorted(set(values) - set(MORPHOLOGY_FIELDS))
+        missing = [n for n in MORPHOLOGY_FIELDS if n not in values]
+        if unknown or missing:
+            raise ValueError(
+                f"Morphology: unknown fields {unknown} / missing fields {missing}; "
+                f"expected exactly: {', '.join(MORPHOLOGY_FIELDS)}"
+            )
+        return cls(**{n: values[n] for n in MORPHOLOGY_FIELDS}, bounds=bounds or MorphologyBounds())
+
+    @classmethod
+    def coerce(
+        cls,
+        value: Morphology | Iterable[float] | Mapping[str, float] | None,
+        bounds: MorphologyBounds | None = None,
+    ) -> Morphology:
+        """Accept a Morphology, 6 numbers, a ``{field: value}`` mapping or None (nominal)."""
+        if value is None:
+            return cls(bounds=bounds or MorphologyBounds())
+        if isinstance(value, Morphology):
+            return value
+        if isinstance(value, Mapping):
+            return cls.from_dict(value, bounds=bounds)
+        return cls.from_array(value, bounds=bounds)
+
+    def to_array(self) -> np.ndarray:
+        """The 6 factors as a float64 array in the paper's order."""
+        return np.array([getattr(self, n) for n in MORPHOLOGY_FIELDS], dtype=np.float64)
+
+    def to_dict(self) -> dict[str, float]:
+        return {n: float(getattr(self, n)) for n in MORPHOLOGY_FIELDS}
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The nominal robot (ξ = 1) in SI units, and the limits of its MG90S servos.
+
+    Defaults describe a ~130 g robot like the paper's (§III-B): a 110 x 70 x 35 mm body whose
+    density is set so body plus board, servos and batteries weigh ~110 g, and four 3D-printed
+    PLA legs of 50 mm x 5 mm radius. ``conf/robot/mg90s_pla.yaml`` gives the reasons per value.
+    """
+
+    body_length: float = 0.110
+    body_width: float = 0.070
+    body_height: float = 0.035
+    body_density: float = 408.0
+    leg_length: float = 0.050
+    leg_radius: float = 0.005
+    leg_density: float = 1240.0
+    edge_offset: float = 0.010
+    servo_max_torque: float = 0.20
+    servo_max_velocity: float = 10.47
+    joint_lower: float = -math.pi / 2
+    joint_upper: float = math.pi / 2
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = _check_finite("RobotSpec", f.name, getattr(self, f.name))
+            if f.name not in ("joint_lower", "joint_upper") and value <= 0:
+                raise ValueError(
+                    f"RobotSpec: {f.name} = {value!r} must be > 0 (a physical size or limit)"
+                )
+            object.__setattr__(self, f.name, value)
+        if self.joint_lower >= self.joint_upper:
+            raise ValueError(
+                f"RobotSpec: joint limits are inverted: joint_lower {self.joint_lower} >= "
+                f"joint_upper {self.joint_upper}"
+            )
+        half = min(self.body_length, self.body_width) / 2
+        if self.edge_offset >= half:
+            raise ValueError(
+                f"RobotSpec: edge_offset = {self.edge_offset} must be smaller than half the "
+                "smaller "
+                f"body side ({half}) so that the joints sit inside the body"
+            )

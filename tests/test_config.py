@@ -1,0 +1,99 @@
+"""Hydra configs compose from the installed package and build the env; the app runs anywhere."""
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_module
+
+import cpgquad
+from cpgquad.config import env_kwargs_from_config, register_configs
+from cpgquad.envs import make_env
+
+register_configs()
+
+
+def composed(overrides=(), config_name="urdf"):
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        return compose(config_name=config_name, overrides=["+env=cpg", "+cpg=paper", *overrides])
+
+
+def test_defaults_are_the_papers_and_ours():
+    cfg = composed()
+    assert cfg.cpg.f == 10.0 and cfg.cpg.R == 0.4 and cfg.cpg.X == 0.04 and cfg.cpg.mu == 20.0
+    assert cfg.cpg.dt == cfg.sim.dt == pytest.approx(1 / 240)
+    assert cfg.robot.servo_max_velocity == cpgquad.RobotSpec().servo_max_velocity
+    assert dict(cfg.morphology.bounds)["hind_leg_length"] == [0.8, 1.2]
+
+
+def test_config_builds_the_env_it_describes():
+    cfg = composed(["morphology.hind_leg_length=1.2", "env.max_episode_steps=7"])
+    env = make_env(cfg)
+    obs, _ = env.reset(seed=0)
+    assert env.spec.id == cpgquad.CPG_ENV_ID and env.spec.max_episode_steps == 7
+    assert obs[-2] == pytest.approx(1.2)
+    env.close()
+    vanilla = composed(["env=vanilla"])
+    env_id, _, horizon = env_kwargs_from_config(vanilla)
+    assert (env_id, horizon) == (cpgquad.VANILLA_ENV_ID, 24000)
+
+
+@pytest.mark.parametrize(
+    ("override", "fragment"),
+    [
+        ("env.kind=legs", "env.kind = 'legs' is not allowed"),
+        ("cpg.dt=0.002", "cpg.dt = 0.002 differs from sim.dt"),
+        ("morphology.bounds.body_width=[1.2,0.8]", "body_width bounds are inverted"),
+        ("env.max_episode_steps=-3", "must be a positive number of steps"),
+        ("sim.max_tilt=0", "max_tilt = 0.0 must be > 0"),
+    ],
+)
+def test_bad_values_are_caught_before_the_env_starts(override, fragment):
+    cfg = composed([override])
+    with pytest.raises(ValueError) as err:
+        env_kwargs_from_config(cfg)
+    assert fragment in str(err.value)
+
+
+def run_urdf_app(*args, cwd):
+    script = [sys.executable, "-c", "from cpgquad.apps.urdf import main; main()", *args]
+    return subprocess.run(script, cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
+def test_urdf_app_from_any_folder(tmp_path):
+    result = run_urdf_app("morphology.hind_leg_length=1.2", f"out={tmp_path}/robots", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    path = result.stdout.strip().splitlines()[-1]
+    with open(path) as handle:
+        text = handle.read()
+    expected_length = cpgquad.RobotSpec().leg_length * 1.2
+    assert f'length="{expected_length!r}"' in text
+    assert not (tmp_path / "outputs").exists()
+
+
+@pytest.mark.parametrize(
+    ("override", "fragment"),
+    [
+        (
+            "morphology.hind_leg_length=1.3",
+            "hind_leg_length = 1.3 is outside its bounds [0.8, 1.2]",
+        ),
+        ("robot.leg_radius=-1", "leg_radius = -1.0 must be > 0"),
+        ("morphology.tail=1", "Key 'tail' not in 'MorphologyConfig'"),
+    ],
+)
+def test_urdf_app_bad_input(tmp_path, override, fragment):
+    result = run_urdf_app(override, f"out={tmp_path}", cwd=tmp_path)
+    assert result.returncode != 0
+    assert fragment in result.stderr
+    assert "Traceback" not in result.stderr
+    assert list(tmp_path.glob("*.urdf")) == []
+
+
+def test_gym_make_with_module_prefix():
+    env = gym.make("cpgquad:cpgquad/QuadrupedCPG-v0", max_episode_steps=2)
+    obs, _ = env.reset(seed=0)
+    assert np.isfinite(obs).all()
+    env.close()
