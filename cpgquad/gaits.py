@@ -29,7 +29,7 @@ from cpgquad.morphology import Morphology
 LEG_NAMES = ("FL", "FR", "HL", "HR")
 
 CLASSICAL_GAITS: dict[str, np.ndarray] = {
-    "walk": np.array([0.0, math.pi, -math.pi / 2, math.pi / 2]),
+    "walk": np.array([0.0, math.pi, math.pi / 2, -math.pi / 2]),
     "trot": np.array([0.0, math.pi, math.pi, 0.0]),
     "pace": np.array([0.0, math.pi, 0.0, math.pi]),
 }
