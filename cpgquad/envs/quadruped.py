@@ -214,10 +214,9 @@ class QuadrupedEnv(gym.Env):
         position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=c)
         linear, angular = pb.getBaseVelocity(body, physicsClientId=c)
         roll, pitch, yaw = pb.getEulerFromQuaternion(orientation, physicsClientId=c)
-        states = pb.getJointStates(body, self._joints, physicsClientId=c)
-        q = [s[0] for s in states]
-        qd = [s[1] for s in states]
-        power = sum(abs(s[3] * s[1]) for s in states)
+        q, qd, _, torque = zip(*pb.getJointStates(body, self._joints, physicsClientId=c))
+        power = abs(torque[0] * qd[0]) + abs(torque[1] * qd[1]) + abs(torque[2] * qd[2])
+        power += abs(torque[3] * qd[3])
         q1, q2 = self._q_history
         qd1, qd2 = self._qd_history
         values = (
