@@ -28,12 +28,10 @@ def check_action(action: Any, name: str) -> np.ndarray:
     except (TypeError, ValueError):
         raise ValueError(f"{name}: action {action!r} is not numeric; expected 4 numbers") from None
     if array.shape != (4,):
-        array = array.reshape(-1) if array.size == 4 else array
-        if array.shape != (4,):
-            raise ValueError(
-                f"{name}: action has shape {np.shape(action)}, expected (4,) (one value per leg: "
-                f"FL, FR, HL, HR)"
-            )
+        raise ValueError(
+            f"{name}: action has shape {array.shape}, expected (4,) (one value per leg: "
+            "FL, FR, HL, HR)"
+        )
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name}: action {array.tolist()} contains NaN or inf")
     return array
