@@ -61,8 +61,10 @@ class CPGActionWrapper(gym.Wrapper):
             if fallen:
                 break
         n = len(rows)
-        obs = np.asarray(rows, dtype=np.float64).mean(axis=0).astype(np.float32)
-        sums = np.asarray(term_rows).sum(axis=0).tolist()
+        # column sums of small tuples: plain Python beats building a (24, 46) array here
+        obs = np.array([sum(column) for column in zip(*rows)], dtype=np.float64)
+        obs = (obs / n).astype(np.float32)
+        sums = [sum(column) for column in zip(*term_rows)]
         obs[PREVIOUS_ACTION_SLICE] = phases
         info = {key: total / n for key, total in zip(STEP_TERMS, sums, strict=True)}
         for key in _SUMMED_TERMS:
