@@ -1,7 +1,9 @@
 """Hydra configs compose from the installed package and build the env; the app runs anywhere."""
 
+import shutil
 import subprocess
-import sys
+import tomllib
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -58,8 +60,24 @@ def test_bad_values_are_caught_before_the_env_starts(override, fragment):
 
 
 def run_urdf_app(*args, cwd):
-    script = [sys.executable, "-c", "from cpgquad.apps.urdf import main; main()", *args]
-    return subprocess.run(script, cwd=cwd, capture_output=True, text=True, timeout=120)
+    script = shutil.which("cpgquad-urdf")
+    assert script, "the console script cpgquad-urdf is not installed"
+    return subprocess.run([script, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
+def test_every_config_and_template_ships_in_the_wheel():
+    """Each file under cpgquad/conf and cpgquad/urdf matches a package-data glob."""
+    package = Path(cpgquad.__file__).parent
+    with open(package.parent / "pyproject.toml", "rb") as handle:
+        globs = tomllib.load(handle)["tool"]["setuptools"]["package-data"]["cpgquad"]
+    shipped = {path for pattern in globs for path in package.glob(pattern)}
+    needed = {
+        p
+        for folder in ("conf", "urdf")
+        for p in (package / folder).rglob("*")
+        if p.is_file() and p.suffix in (".yaml", ".urdf")
+    }
+    assert needed and needed <= shipped, sorted(str(p) for p in needed - shipped)
 
 
 def test_urdf_app_from_any_folder(tmp_path):

@@ -62,9 +62,9 @@ class CPGActionWrapper(gym.Wrapper):
                 break
         n = len(rows)
         # column sums of small tuples: plain Python beats building a (24, 46) array here
-        obs = np.array([sum(column) for column in zip(*rows)], dtype=np.float64)
+        obs = np.array([sum(column) for column in zip(*rows, strict=True)], dtype=np.float64)
         obs = (obs / n).astype(np.float32)
-        sums = [sum(column) for column in zip(*term_rows)]
+        sums = [sum(column) for column in zip(*term_rows, strict=True)]
         obs[PREVIOUS_ACTION_SLICE] = phases
         info = {key: total / n for key, total in zip(STEP_TERMS, sums, strict=True)}
         for key in _SUMMED_TERMS:

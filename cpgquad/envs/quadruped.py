@@ -212,7 +212,8 @@ class QuadrupedEnv(gym.Env):
         position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=c)
         linear, angular = pb.getBaseVelocity(body, physicsClientId=c)
         roll, pitch, yaw = pb.getEulerFromQuaternion(orientation, physicsClientId=c)
-        q, qd, _, torque = zip(*pb.getJointStates(body, self._joints, physicsClientId=c))
+        joint_states = pb.getJointStates(body, self._joints, physicsClientId=c)
+        q, qd, _, torque = zip(*joint_states, strict=True)
         power = abs(torque[0] * qd[0]) + abs(torque[1] * qd[1]) + abs(torque[2] * qd[2])
         power += abs(torque[3] * qd[3])
         q1, q2 = self._q_history
