@@ -66,16 +66,16 @@ def run_urdf_app(*args, cwd):
 
 
 def test_every_config_and_template_ships_in_the_wheel():
-    """Each file under cpgquad/conf and cpgquad/urdf matches a package-data glob."""
+    """Each config, URDF template and sketch template matches a package-data glob."""
     package = Path(cpgquad.__file__).parent
     with open(package.parent / "pyproject.toml", "rb") as handle:
         globs = tomllib.load(handle)["tool"]["setuptools"]["package-data"]["cpgquad"]
     shipped = {path for pattern in globs for path in package.glob(pattern)}
     needed = {
-        p
-        for folder in ("conf", "urdf")
-        for p in (package / folder).rglob("*")
-        if p.is_file() and p.suffix in (".yaml", ".urdf")
+        path
+        for folder in ("conf", "urdf", "export/templates")
+        for path in (package / folder).rglob("*")
+        if path.is_file() and path.suffix in (".yaml", ".urdf", ".tmpl")
     }
     assert needed and needed <= shipped, sorted(str(p) for p in needed - shipped)
 
