@@ -19,6 +19,7 @@ from pathlib import Path
 
 import xmltodict
 
+from cpgquad.atomic import atomic_write
 from cpgquad.morphology import Morphology, RobotSpec
 
 TEMPLATE_NAME = "quadruped.urdf"
@@ -175,8 +176,4 @@ def write_urdf(
     path = folder / urdf_file_name(morphology, spec)
     if path.exists():
         return path
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".urdf-", suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(render_urdf(morphology, spec))
-    os.replace(tmp, path)
-    return path
+    return atomic_write(path, render_urdf(morphology, spec))

@@ -11,7 +11,6 @@ import enum
 import math
 import os
 import re
-import tempfile
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -19,6 +18,7 @@ from string import Template
 
 import numpy as np
 
+from cpgquad.atomic import atomic_write
 from cpgquad.export.calibration import TIMER1_PRESCALER, HardwareCalibration
 from cpgquad.export.errors import ExportError
 from cpgquad.export.feasibility import (
@@ -64,7 +64,7 @@ def export_sketch(
     folder = Path(out) / sketch_name
     folder.mkdir(parents=True, exist_ok=True)
     for file_name, text in files.items():
-        _write_atomically(folder / file_name, text)
+        atomic_write(folder / file_name, text)
     return folder / f"{sketch_name}.ino"
 
 
@@ -170,11 +170,3 @@ def _calibration_constants(calibration: HardwareCalibration) -> dict[str, object
         "ticks_per_rad": _c_floats(leg.direction * calibration.us_per_rad * per_us
                                    for leg in legs),
     }
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(text)
-    os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide the sketch from other users
-    os.replace(tmp, path)
