@@ -1,0 +1,1 @@
+"""Morphology and gait searchers."""
