@@ -2,11 +2,13 @@
 
 Importing the package registers the Gymnasium environments ``cpgquad/QuadrupedCPG-v0``
 (action: 4 oscillator phases, one step = one CPG cycle) and ``cpgquad/Quadruped-v0``
-(action: 4 joint targets, one step = one physics step).
+(action: 4 joint targets, one step = one physics step). ``cpgquad.DualSAC`` is the
+dual-network SAC of the paper (population and individual networks and replay buffers).
 """
 
 import gymnasium as _gym
 
+from cpgquad.agents import DualSAC
 from cpgquad.cpg import CPG, CPGParams
 from cpgquad.envs.factory import CPG_ENV_ID, PAPER_HORIZON, VANILLA_ENV_ID
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds, RobotSpec
@@ -19,6 +21,7 @@ __all__ = [
     "MORPHOLOGY_FIELDS",
     "VANILLA_ENV_ID",
     "CPGParams",
+    "DualSAC",
     "Morphology",
     "MorphologyBounds",
     "RobotSpec",

@@ -61,14 +61,19 @@ def make_cpg_env(
     return CPGActionWrapper(env, cpg_params)
 
 
-def make_env(cfg, render_mode: str | None = None, **overrides) -> gym.Env:
+def make_env(
+    cfg, render_mode: str | None = None, max_episode_steps: int | None = None, **overrides
+) -> gym.Env:
     """Build the env a composed cpgquad config describes (groups robot, cpg, sim, env, morphology).
 
-    ``cfg.env.kind`` is ``cpg`` or ``vanilla``; ``cfg.env.max_episode_steps`` is the horizon in
-    that env's steps (null: 1000 RL steps, i.e. 1000 N physics steps for the vanilla env).
+    ``cfg.env.kind`` is ``cpg`` or ``vanilla``; the horizon is ``max_episode_steps`` if given,
+    else ``cfg.env.max_episode_steps`` in that env's steps (null: 1000 RL steps, i.e. 1000 N
+    physics steps for the vanilla env). ``overrides`` replace constructor arguments.
     """
     from cpgquad.config import env_kwargs_from_config  # Hydra-free callers never import it
 
     env_id, kwargs, horizon = env_kwargs_from_config(cfg)
     kwargs.update(overrides)
-    return gym.make(env_id, max_episode_steps=horizon, render_mode=render_mode, **kwargs)
+    return gym.make(
+        env_id, max_episode_steps=max_episode_steps or horizon, render_mode=render_mode, **kwargs
+    )

@@ -1,0 +1,59 @@
+"""The morphology encoder of Fig. 4: an SB3 features extractor for obs = [e_t, xi] (eq 18)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+from cpgquad.morphology import MORPHOLOGY_FIELDS
+
+
+class MorphologyEncoder(BaseFeaturesExtractor):
+    """Split the observation into e_t and xi, lift xi with one FC layer, concatenate.
+
+    The last ``xi_dim`` entries of the observation are the morphology scale factors xi (eq 18).
+    e_t is several times longer than xi, so xi goes through ``Linear(xi_dim, xi_features)`` and
+    an activation first; by default ``xi_features`` is half of e_t's length (40 : 20, the paper's
+    2 : 1). Features are ``[e_t, act(W xi + b)]``; the MLP of the actor or critic follows.
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Box,
+        xi_dim: int = len(MORPHOLOGY_FIELDS),
+        xi_features: int | None = None,
+        activation_fn: type[nn.Module] = nn.ReLU,
+    ) -> None:
+        if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
+            raise ValueError(
+                f"MorphologyEncoder needs a 1-D Box observation, got {observation_space}"
+            )
+        obs_dim = int(observation_space.shape[0])
+        if not 0 < xi_dim < obs_dim:
+            raise ValueError(
+                f"xi_dim={xi_dim} must be in (0, {obs_dim}) for a {obs_dim}-D observation"
+            )
+        e_dim = obs_dim - xi_dim
+        xi_features = e_dim // 2 if xi_features is None else xi_features
+        if xi_features <= 0:
+            raise ValueError(f"xi_features={xi_features} must be positive")
+        super().__init__(observation_space, features_dim=e_dim + xi_features)
+        self.e_dim = e_dim
+        self.xi_net = nn.Sequential(nn.Linear(xi_dim, xi_features), activation_fn())
+
+    def forward_with(
+        self, observations: th.Tensor, xi_net: Callable[[th.Tensor], th.Tensor]
+    ) -> th.Tensor:
+        """Features of ``observations`` (any leading dims) with ``xi_net`` standing in for the FC.
+
+        The twin (batched) update of DualSAC passes a stacked version of ``xi_net`` here.
+        """
+        e_t, xi = observations[..., : self.e_dim], observations[..., self.e_dim :]
+        return th.cat([e_t, xi_net(xi)], dim=-1)
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return self.forward_with(observations, self.xi_net)

@@ -1,0 +1,43 @@
+# cpgquad-coopt: Algorithm 1 (co-optimisation of morphology and gait). Examples:
+#   cpgquad-coopt experiment=quick
+#   cpgquad-coopt -m optimizer=bo seed=0,1,2 hydra/launcher=joblib
+#   cpgquad-coopt resume=outputs/coopt/2026-12-14_22-00-00
+defaults:
+  - coopt_schema
+  - _self_
+  - robot: mg90s_pla
+  - cpg: paper
+  - sim: pybullet
+  - env: cpg
+  - morphology: nominal
+  - agent: dual_sac
+  - optimizer: bo
+  - logger: none
+  - experiment: null   # quick | smoke | paper: overrides everything above
+
+seed: 0
+iterations: 30              # outer iterations after the initial (hand-set) morphologies
+initial_morphologies:       # the paper's five hand-set bodies that initialise the dual networks
+  - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # nominal
+  - [1.0, 1.0, 0.9, 1.0, 1.1, 1.0]   # hind legs longer
+  - [1.0, 1.0, 1.1, 1.0, 0.9, 1.0]   # front legs longer
+  - [0.9, 0.9, 1.0, 1.1, 1.0, 1.1]   # small body, thick legs
+  - [1.1, 1.1, 1.0, 0.9, 1.0, 0.9]   # large body, thin legs
+training:
+  steps_per_morphology: 1000  # RL steps on each body: one Table-I episode (our reading of Alg. 1)
+  episode_steps: 1000         # horizon (Table I)
+  progress_bar: false
+evaluation:
+  horizon: 1000               # RL steps of a candidate's pi_pop rollout (Table I's horizon)
+  discount: 0.99              # gamma of eq 30
+  workers: 2                  # processes stepping candidates (0: in the main process)
+  gait_steps: 20              # RL steps of pi_ind before its action is read as the learned gait
+torch_threads: 1
+resume: null                # a run folder to continue
+
+hydra:
+  run:
+    dir: outputs/coopt/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/coopt/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}

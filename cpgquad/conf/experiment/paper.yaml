@@ -1,0 +1,14 @@
+# @package _global_
+# Table I: horizon 1000, D_ind 1e6, D_pop 1e7, 30 random + 30 BO steps, batch 256, [256, 256].
+iterations: 100
+training:
+  steps_per_morphology: 1000
+  episode_steps: 1000
+evaluation:
+  horizon: 1000
+optimizer:
+  random_steps: 30
+  bo_steps: 30
+agent:
+  buffer_size: 1000000
+  pop_buffer_size: 10000000

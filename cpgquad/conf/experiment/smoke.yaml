@@ -1,0 +1,23 @@
+# @package _global_
+# Seconds: the whole pipeline end to end on a toy budget (tests use it).
+iterations: 2
+initial_morphologies:
+  - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  - [1.0, 1.0, 0.9, 1.0, 1.1, 1.0]
+training:
+  steps_per_morphology: 24
+  episode_steps: 12
+evaluation:
+  horizon: 4
+  workers: 0
+  gait_steps: 2
+optimizer:
+  random_steps: 3
+  bo_steps: 2
+  batch_size: 1
+agent:
+  learning_starts: 8
+  batch_size: 8
+  buffer_size: 1000
+  pop_buffer_size: 10000
+  net_arch: [16, 16]

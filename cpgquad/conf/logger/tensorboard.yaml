@@ -1,0 +1,5 @@
+# TensorBoard: `tensorboard --logdir <run folder>/tensorboard`
+defaults:
+  - logger_schema
+  - _self_
+kind: tensorboard

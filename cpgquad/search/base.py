@@ -1,0 +1,111 @@
+"""The searcher interface of the outer loop (Algorithm 1, lines 19-27).
+
+Every outer iteration the loop calls :meth:`MorphologySearcher.begin`, then alternates
+:meth:`~MorphologySearcher.ask` (a batch of candidates, evaluated with the population policy,
+eq 30) and :meth:`~MorphologySearcher.tell` until ``ask`` returns an empty list, and finally
+takes :meth:`~MorphologySearcher.best` as xi_new (line 27). Searchers that need no rollouts
+(uniform sampling, a learned surrogate) decide in ``begin`` and ask for nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cpgquad.morphology import Morphology, MorphologyBounds
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The outcome of one candidate's rollout with the population policy.
+
+    Attributes:
+        fitness: F(pi_pop, xi) of eq 30: the (discounted) return of the rollout.
+        episode_return: the undiscounted sum of rewards.
+        distance: forward distance covered, m.
+        energy: the paper's energy |theta|^2 summed over all mini-steps.
+        steps: RL steps run (fewer than the horizon if the robot fell).
+        fell: whether the rollout ended with a fall.
+    """
+
+    fitness: float
+    episode_return: float
+    distance: float
+    energy: float
+    steps: int
+    fell: bool
+
+
+def derived_seed(*parts: int | str) -> int:
+    """A 32-bit seed that depends only on ``parts`` (e.g. run seed, iteration, purpose).
+
+    Seeding every iteration from (seed, iteration) makes an iteration's randomness independent
+    of what ran before it in this process, which is what lets a resumed run repeat exactly.
+    """
+    digest = hashlib.sha256(repr(parts).encode()).digest()
+    return int.from_bytes(digest[:4], "little")
+
+
+class MorphologySearcher(ABC):
+    """Proposes morphologies for one outer iteration and returns the best one.
+
+    Subclasses implement :meth:`_begin`, :meth:`ask` and may override :meth:`best`; the base
+    class keeps this iteration's told candidates and their evaluations.
+    """
+
+    name: str = "searcher"
+
+    def __init__(self, bounds: MorphologyBounds, seed: int = 0) -> None:
+        self.bounds = bounds
+        self.seed = seed
+        self.iteration = -1
+        self.candidates: list[Morphology] = []
+        self.evaluations: list[Evaluation] = []
+
+    def begin(self, iteration: int, agent: Any = None) -> None:
+        """Start the search of outer iteration ``iteration`` (a fresh model, fresh RNG).
+
+        ``agent`` is the learner (e.g. :class:`cpgquad.DualSAC`), for surrogate searchers.
+        """
+        self.iteration = iteration
+        self.candidates, self.evaluations = [], []
+        self.rng = np.random.default_rng(derived_seed(self.seed, iteration, self.name))
+        self._begin(agent)
+
+    @abstractmethod
+    def _begin(self, agent: Any) -> None:
+        """Searcher-specific set-up of an iteration; ``self.rng`` is already seeded."""
+
+    @abstractmethod
+    def ask(self) -> list[Morphology]:
+        """The next candidates to evaluate; an empty list when this iteration's search is over."""
+
+    def tell(self, candidates: Sequence[Morphology], evaluations: Sequence[Evaluation]) -> None:
+        """Record the evaluations of the candidates the last :meth:`ask` returned."""
+        if len(candidates) != len(evaluations):
+            raise ValueError(
+                f"tell: {len(candidates)} candidates but {len(evaluations)} evaluations"
+            )
+        self.candidates.extend(candidates)
+        self.evaluations.extend(evaluations)
+
+    def best(self) -> Morphology:
+        """xi_new = argmax_i F(pi_pop, xi_i) over this iteration's candidates (line 27)."""
+        if not self.candidates:
+            raise RuntimeError(f"{self.name}: best() before any candidate was evaluated")
+        index = int(np.argmax([e.fitness for e in self.evaluations]))
+        return self.candidates[index]
+
+    def state_dict(self) -> dict:
+        """State carried from one iteration to the next (for resume); none by default."""
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore what :meth:`state_dict` returned."""
+        if state:
+            raise ValueError(f"{self.name}: unexpected saved state {sorted(state)}")

@@ -1,0 +1,95 @@
+"""Bayesian optimisation of the morphology with GP-UCB (eq 31), via ``bayes_opt``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from bayes_opt import BayesianOptimization, acquisition
+
+from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
+from cpgquad.search.base import MorphologySearcher, derived_seed
+
+
+class BayesianSearcher(MorphologySearcher):
+    """GP-UCB over xi: ``random_steps`` uniform samples, then ``bo_steps`` suggestions.
+
+    Each outer iteration starts a fresh Gaussian process, because the fitness (the population
+    policy's return) changed with the last round of training (Table I: 30 random + 30 BO steps).
+    The acquisition is mu + beta^(1/2) sigma (eq 31).
+
+    ``batch_size`` > 1 proposes several points per BO round so that they can be evaluated in
+    parallel: after each suggestion the point is registered with a "constant liar" fitness (the
+    worst seen so far), which pushes the next suggestion elsewhere; the real values replace the
+    lies when the batch is told, since each round fits a new GP on the real data.
+    """
+
+    name = "bo"
+
+    def __init__(
+        self,
+        bounds: MorphologyBounds,
+        seed: int = 0,
+        random_steps: int = 30,
+        bo_steps: int = 30,
+        beta: float = 2.576**2,
+        batch_size: int = 1,
+    ) -> None:
+        super().__init__(bounds, seed)
+        for label, value, minimum in (
+            ("random_steps", random_steps, 1),
+            ("bo_steps", bo_steps, 0),
+            ("batch_size", batch_size, 1),
+        ):
+            if not isinstance(value, int) or value < minimum:
+                raise ValueError(
+                    f"optimizer.{label} = {value!r} must be a whole number >= {minimum}"
+                )
+        if not math.isfinite(beta) or beta <= 0:
+            raise ValueError(f"optimizer.beta = {beta!r} must be a finite number > 0")
+        self.random_steps = random_steps
+        self.bo_steps = bo_steps
+        self.beta = beta
+        self.batch_size = batch_size
+
+    def _begin(self, agent: Any) -> None:
+        self._rounds = 0
+
+    def _optimizer(self) -> BayesianOptimization:
+        """A fresh GP on this iteration's data (deterministic: seeded by iteration and round)."""
+        random_state = derived_seed(self.seed, self.iteration, "gp", self._rounds)
+        optimizer = BayesianOptimization(
+            f=None,
+            pbounds=self.bounds.as_dict(),
+            acquisition_function=acquisition.UpperConfidenceBound(
+                kappa=math.sqrt(self.beta), random_state=random_state
+            ),
+            random_state=random_state,
+            verbose=0,
+            allow_duplicate_points=True,
+        )
+        for candidate, evaluation in zip(self.candidates, self.evaluations, strict=True):
+            optimizer.register(params=candidate.to_dict(), target=evaluation.fitness)
+        return optimizer
+
+    def ask(self) -> list[Morphology]:
+        told = len(self.candidates)
+        if told < self.random_steps:
+            return [self.bounds.sample(self.rng) for _ in range(self.random_steps - told)]
+        remaining = self.random_steps + self.bo_steps - told
+        if remaining <= 0:
+            return []
+        optimizer = self._optimizer()
+        self._rounds += 1
+        liar = min(e.fitness for e in self.evaluations)
+        batch = []
+        for _ in range(min(self.batch_size, remaining)):
+            point = optimizer.suggest()
+            values = np.clip(
+                [point[n] for n in MORPHOLOGY_FIELDS], self.bounds.low, self.bounds.high
+            )
+            candidate = Morphology.from_array(values, bounds=self.bounds)
+            batch.append(candidate)
+            optimizer.register(params=candidate.to_dict(), target=liar)
+        return batch

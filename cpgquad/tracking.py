@@ -1,0 +1,134 @@
+"""Experiment tracking of a co-optimisation run: nothing, TensorBoard, or Weights & Biases.
+
+Chosen by the ``logger`` config group. Per outer iteration the tracker gets the iteration row
+(xi, fitness, distance, energy, training return, ...) and the best fitness so far. SB3's own
+training metrics (``train/pop/*``, ``train/ind/*``) go to ``<run>/tensorboard`` whenever a
+tracker wants TensorBoard; W&B syncs them from there.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig, OmegaConf
+
+from cpgquad.morphology import Morphology
+
+
+@dataclass
+class LoggerConfig:
+    """``logger`` group: ``kind`` is none, tensorboard or wandb."""
+
+    kind: str = "none"
+    project: str = "cpgquad"  # W&B project
+    entity: str | None = None  # W&B entity (team or user); null: the default
+    group: str | None = None  # W&B group, e.g. the multirun's name
+    mode: str | None = None  # W&B mode; null: $WANDB_MODE, else "offline"
+
+
+def register_logger_configs() -> None:
+    ConfigStore.instance().store(group="logger", name="logger_schema", node=LoggerConfig)
+
+
+def _numbers(row: dict) -> dict[str, float]:
+    out = {}
+    for key, value in row.items():
+        if isinstance(value, bool):
+            out[key] = float(value)
+        elif isinstance(value, (int, float)) and math.isfinite(value):
+            out[key] = value
+    return out
+
+
+class NullTracker:
+    """Tracks nothing (``logger=none``)."""
+
+    wants_tensorboard = False
+
+    def __init__(self) -> None:
+        self.best = -math.inf
+
+    def log_iteration(self, row: dict, xi_new: Morphology) -> None:
+        self.best = max(self.best, float(row["fitness"]))
+        self._log(
+            {
+                **_numbers(row),
+                "best_fitness": self.best,
+                **{f"next_xi{i + 1}": v for i, v in enumerate(xi_new.to_array())},
+            },
+            int(row["iteration"]),
+        )
+
+    def _log(self, metrics: dict[str, float], step: int) -> None:
+        """Send one iteration's metrics; nothing here."""
+
+    def close(self) -> None:
+        """Flush and finish."""
+
+
+class TensorBoardTracker(NullTracker):
+    """Per-iteration metrics under ``coopt/*`` in ``<run>/tensorboard/coopt``."""
+
+    wants_tensorboard = True
+
+    def __init__(self, run_dir: Path) -> None:
+        super().__init__()
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.writer = SummaryWriter(log_dir=str(run_dir / "tensorboard" / "coopt"))
+
+    def _log(self, metrics: dict[str, float], step: int) -> None:
+        for key, value in metrics.items():
+            self.writer.add_scalar(f"coopt/{key}", value, step)
+        self.writer.flush()
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+class WandbTracker(NullTracker):
+    """A W&B run per job (offline unless told otherwise), config from Hydra."""
+
+    wants_tensorboard = True
+
+    def __init__(self, run_dir: Path, cfg: DictConfig, logger: LoggerConfig) -> None:
+        super().__init__()
+        import wandb
+
+        self.wandb = wandb
+        mode = logger.mode or os.environ.get("WANDB_MODE") or "offline"
+        self.run = wandb.init(
+            project=logger.project,
+            entity=logger.entity,
+            group=logger.group,
+            name=run_dir.name,
+            dir=str(run_dir),
+            mode=mode,
+            config=OmegaConf.to_container(cfg, resolve=True),  # type: ignore[arg-type]
+            sync_tensorboard=True,
+            reinit="finish_previous",
+        )
+
+    def _log(self, metrics: dict[str, float], step: int) -> None:
+        self.run.log({f"coopt/{k}": v for k, v in metrics.items()}, step=step)
+
+    def close(self) -> None:
+        self.run.finish()  # without it, the next job of a multirun would reuse this run
+
+
+def make_tracker(cfg: DictConfig, run_dir: Path) -> NullTracker:
+    """The tracker ``cfg.logger`` asks for."""
+    logger: LoggerConfig = OmegaConf.to_object(cfg.logger)  # type: ignore[assignment]
+    if logger.kind == "none":
+        return NullTracker()
+    if logger.kind == "tensorboard":
+        return TensorBoardTracker(run_dir)
+    if logger.kind == "wandb":
+        return WandbTracker(run_dir, cfg, logger)
+    raise ValueError(
+        f"logger.kind = {logger.kind!r} is not allowed; choose none, tensorboard or wandb"
+    )

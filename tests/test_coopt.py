@@ -1,0 +1,199 @@
+"""cpgquad-coopt end to end: run folder, kill -9 and resume, multiruns, W&B, bad input."""
+
+import csv
+import itertools
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_module
+
+from cpgquad.coopt import CoOptimization
+from cpgquad.gaits import GaitRecord
+
+SMOKE = ["experiment=smoke", "iterations=4"]  # 2 hand-set + 4 searched bodies
+DOCUMENTED_ITERATION_COLUMNS = [
+    "iteration", "phase", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6", "fitness",
+    "episode_return", "distance", "energy", "training_return", "training_episodes",
+    "phase_fl", "phase_fr", "phase_hl", "phase_hr", "candidates", "best_candidate_fitness",
+    "timesteps", "wall_time",
+]  # fmt: skip
+DOCUMENTED_CANDIDATE_COLUMNS = [
+    "iteration", "candidate", "optimizer", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6",
+    "fitness", "episode_return", "distance", "energy", "steps", "fell",
+]  # fmt: skip
+
+
+def coopt(*args, cwd, wait=True, env=None):
+    script = shutil.which("cpgquad-coopt")
+    assert script, "the console script cpgquad-coopt is not installed"
+    command = [script, *args]
+    environment = {**os.environ, "WANDB_MODE": "offline", "WANDB_SILENT": "true", **(env or {})}
+    if not wait:
+        return subprocess.Popen(
+            command,
+            cwd=cwd,
+            env=environment,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+    return subprocess.run(
+        command, cwd=cwd, env=environment, capture_output=True, text=True, timeout=600
+    )
+
+
+def table(path: Path) -> list[dict]:
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def without_wall_time(rows):
+    return [{k: v for k, v in row.items() if k != "wall_time"} for row in rows]
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("coopt") / "run"
+    result = coopt(*SMOKE, f"hydra.run.dir={folder}", cwd=folder.parent)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return folder
+
+
+def test_smoke_run_writes_the_documented_files(smoke_run):
+    iterations = table(smoke_run / "iterations.csv")
+    candidates = table(smoke_run / "candidates.csv")
+    assert list(iterations[0]) == DOCUMENTED_ITERATION_COLUMNS
+    assert list(candidates[0]) == DOCUMENTED_CANDIDATE_COLUMNS
+    assert [r["phase"] for r in iterations] == ["init"] * 2 + ["search"] * 4
+    # search after the last hand-set body and after every searched one but the last
+    assert [int(r["candidates"]) for r in iterations] == [0, 5, 5, 5, 5, 0]
+    assert len(candidates) == 20 and {r["optimizer"] for r in candidates} == {"bo"}
+    for previous, row in itertools.pairwise(iterations[1:]):
+        # xi_new of iteration i is the best candidate its search found (Alg. 1, line 27)
+        searched = [c for c in candidates if c["iteration"] == previous["iteration"]]
+        best = max(searched, key=lambda c: float(c["fitness"]))
+        assert [row[f"xi{k}"] for k in range(1, 7)] == [best[f"xi{k}"] for k in range(1, 7)]
+    record = GaitRecord.load(smoke_run / "gait.json")
+    best_row = max(iterations, key=lambda r: float(r["fitness"]))
+    assert record.morphology.to_array().tolist() == [float(best_row[f"xi{k}"]) for k in range(1, 7)]
+    assert len(record.joint_targets) == 24
+    assert (smoke_run / ".hydra" / "config.yaml").is_file()
+    pointer = json.loads((smoke_run / "checkpoints" / "latest.json").read_text())
+    assert pointer == {"folder": "iter-0005"}
+    assert sorted(p.name for p in (smoke_run / "checkpoints").iterdir()) == [
+        "iter-0005", "latest.json"]  # fmt: skip
+
+
+def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):
+    folder = tmp_path / "killed"
+    process = coopt(*SMOKE, f"hydra.run.dir={folder}", cwd=tmp_path, wait=False)
+    pointer = folder / "checkpoints" / "latest.json"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and process.poll() is None:
+        if pointer.exists() and "iter-0001" in pointer.read_text():
+            break
+        time.sleep(0.01)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert len(table(folder / "iterations.csv")) < 6, "the run ended before it was killed"
+    result = coopt(f"resume={folder}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "resuming" in result.stdout + result.stderr
+    assert without_wall_time(table(folder / "iterations.csv")) == without_wall_time(
+        table(smoke_run / "iterations.csv"))  # fmt: skip
+    assert table(folder / "candidates.csv") == table(smoke_run / "candidates.csv")
+    assert (folder / "gait.json").read_text() == (smoke_run / "gait.json").read_text()
+
+
+def test_joblib_multirun_with_wandb_gives_one_wandb_run_per_job(tmp_path):
+    result = coopt(
+        "-m",
+        "experiment=smoke",
+        "seed=0,1",
+        "logger=wandb",
+        "hydra/launcher=joblib",
+        f"hydra.sweep.dir={tmp_path}/sweep",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    runs = []
+    for job in ("0", "1"):
+        job_dir = tmp_path / "sweep" / job
+        assert len(table(job_dir / "iterations.csv")) == 4
+        offline = list((job_dir / "wandb").glob("offline-run-*"))
+        assert len(offline) == 1, offline
+        runs.append(offline[0].name.rsplit("-", 1)[-1])
+    assert runs[0] != runs[1]
+
+
+def test_submitit_local_multirun_completes(tmp_path):
+    result = coopt(
+        "-m",
+        "experiment=smoke",
+        "iterations=1",
+        "seed=3",
+        "hydra/launcher=submitit_local",
+        f"hydra.sweep.dir={tmp_path}/sweep",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert len(table(tmp_path / "sweep" / "0" / "iterations.csv")) == 3
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["optimizer=annealing"], "Could not find 'optimizer/annealing'"),
+        (["resume=/definitely/not/a/run"], "is not a cpgquad-coopt run folder"),
+        (["iterations=-2"], "iterations = -2 must be a whole number >= 1"),
+    ],
+)
+def test_bad_overrides_end_with_a_clear_error(tmp_path, args, fragment):
+    result = coopt("experiment=smoke", *args, cwd=tmp_path)
+    assert result.returncode != 0
+    assert fragment in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("overrides", "fragment"),
+    [
+        (
+            ["experiment=smoke", "morphology.bounds.hind_leg_length=[1.2,0.8]"],
+            "hind_leg_length bounds are inverted",
+        ),
+        (
+            ["experiment=smoke", "training.steps_per_morphology=0"],
+            "training.steps_per_morphology = 0 must be",
+        ),
+        (
+            ["experiment=smoke", "evaluation.horizon=-5"],
+            "evaluation.horizon = -5 must be a whole number >= 1",
+        ),
+        (
+            ["experiment=smoke", "optimizer.bo_steps=-1"],
+            "optimizer.bo_steps = -1 must be a whole number >= 0",
+        ),
+        (
+            ["experiment=smoke", "initial_morphologies=[[1,1,1,1,1,1.5]]"],
+            "hind_leg_radius = 1.5 is outside",
+        ),
+        (["agent=sac"], "co-optimisation needs agent=dual_sac"),
+        (["experiment=smoke", "env=vanilla"], "the morphology search needs env=cpg"),
+    ],
+)
+def test_bad_values_are_refused_before_work_starts(tmp_path, overrides, fragment):
+    import cpgquad.apps.coopt  # noqa: F401  (registers the schemas)
+
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        cfg = compose(config_name="coopt", overrides=overrides)
+    with pytest.raises(ValueError) as err:
+        CoOptimization(cfg, tmp_path)
+    assert fragment in str(err.value)
+    assert not any(tmp_path.iterdir())
