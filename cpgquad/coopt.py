@@ -134,7 +134,9 @@ class CoOptimization:
         self.initial = [
             Morphology.from_array(m, bounds=self.bounds) for m in cfg.initial_morphologies
         ]
-        self.searcher: MorphologySearcher = make_searcher(cfg.optimizer, self.bounds, cfg.seed)
+        self.searcher: MorphologySearcher = make_searcher(
+            cfg.optimizer, self.bounds, cfg.seed, run_dir=self.run_dir
+        )
         _, env_kwargs, _ = env_kwargs_from_config(cfg)
         if "cpg" not in env_kwargs:
             raise ValueError("env=vanilla is not allowed here: the morphology search needs env=cpg")

@@ -30,6 +30,16 @@ def _check_finite(owner: str, name: str, value: object) -> float:
     return number
 
 
+def _check_exact_fields(owner: str, mapping: Mapping) -> None:
+    unknown = sorted(set(mapping) - set(MORPHOLOGY_FIELDS))
+    missing = [n for n in MORPHOLOGY_FIELDS if n not in mapping]
+    if unknown or missing:
+        raise ValueError(
+            f"{owner}: unknown fields {unknown} / missing fields {missing}; "
+            f"expected exactly: {', '.join(MORPHOLOGY_FIELDS)}"
+        )
+
+
 @dataclass(frozen=True)
 class MorphologyBounds:
     """Allowed range of each scale factor; the search space of the morphology optimisers."""
@@ -66,13 +76,7 @@ class MorphologyBounds:
     @classmethod
     def from_mapping(cls, ranges: Mapping[str, Sequence[float]]) -> MorphologyBounds:
         """Bounds from ``{field: [low, high]}``; every field must be given, no others."""
-        unknown = sorted(set(ranges) - set(MORPHOLOGY_FIELDS))
-        missing = [n for n in MORPHOLOGY_FIELDS if n not in ranges]
-        if unknown or missing:
-            raise ValueError(
-                f"MorphologyBounds: unknown fields {unknown} / missing fields {missing}; "
-                f"allowed: {', '.join(MORPHOLOGY_FIELDS)}"
-            )
+        _check_exact_fields("MorphologyBounds", ranges)
         for name in MORPHOLOGY_FIELDS:
             if len(ranges[name]) != 2:
                 raise ValueError(
@@ -147,13 +151,7 @@ class Morphology:
         cls, values: Mapping[str, float], bounds: MorphologyBounds | None = None
     ) -> Morphology:
         """A morphology from ``{field: value}`` with exactly the six fields."""
-        unknown = sorted(set(values) - set(MORPHOLOGY_FIELDS))
-        missing = [n for n in MORPHOLOGY_FIELDS if n not in values]
-        if unknown or missing:
-            raise ValueError(
-                f"Morphology: unknown fields {unknown} / missing fields {missing}; "
-                f"expected exactly: {', '.join(MORPHOLOGY_FIELDS)}"
-            )
+        _check_exact_fields("Morphology", values)
         return cls(**{n: values[n] for n in MORPHOLOGY_FIELDS}, bounds=bounds or MorphologyBounds())
 
     @classmethod

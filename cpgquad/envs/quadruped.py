@@ -162,6 +162,19 @@ class QuadrupedEnv(gym.Env):
         """Forward distance (m) covered since the end of the last reset."""
         return self._x - self._x_start
 
+    def foot_contacts(self) -> np.ndarray:
+        """Which legs (FL, FR, HL, HR) press on the floor after the last physics step: 4 bools.
+
+        A leg is in stance when one of its contact points with the floor carries a normal force
+        (PyBullet also reports points that are merely within the contact margin, with force 0).
+        """
+        touching = np.zeros(len(self._joints), dtype=bool)
+        points = pb.getContactPoints(self.robot_id, self._plane, physicsClientId=self._client)
+        for point in points:
+            if point[3] >= 0 and point[9] > 0.0:  # linkIndexA (-1 is the body), normalForce
+                touching[point[3]] = True
+        return touching
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = options or {}

@@ -13,6 +13,7 @@ import hashlib
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -64,8 +65,16 @@ class MorphologySearcher(ABC):
         self.bounds = bounds
         self.seed = seed
         self.iteration = -1
+        self.run_dir: Path | None = None
         self.candidates: list[Morphology] = []
         self.evaluations: list[Evaluation] = []
+
+    def bind(self, run_dir: str | Path) -> None:
+        """Keep this searcher's records (e.g. an Optuna study) in the run folder ``run_dir``.
+
+        Unbound searchers keep them in memory only.
+        """
+        self.run_dir = Path(run_dir)
 
     def begin(self, iteration: int, agent: Any = None) -> None:
         """Start the search of outer iteration ``iteration`` (a fresh model, fresh RNG).

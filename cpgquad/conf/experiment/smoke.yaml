@@ -1,5 +1,7 @@
 # @package _global_
 # Seconds: the whole pipeline end to end on a toy budget (tests use it).
+# Each optimizer's toy sizes are in experiment/optimizer/<optimizer>/smoke.yaml (optimizers
+# have different option names; the optimizer's own file merges them in).
 iterations: 2
 initial_morphologies:
   - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
@@ -11,10 +13,6 @@ evaluation:
   horizon: 4
   workers: 0
   gait_steps: 2
-optimizer:
-  random_steps: 3
-  bo_steps: 2
-  batch_size: 1
 agent:
   learning_starts: 8
   batch_size: 8

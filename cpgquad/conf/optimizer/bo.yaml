@@ -2,6 +2,7 @@
 defaults:
   - bo_schema
   - _self_
+  - optional /experiment/optimizer/bo@_here_: ${experiment}  # per-experiment sizes
 
 name: bo
 random_steps: 30   # Table I: random exploration steps
