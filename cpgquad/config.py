@@ -11,9 +11,10 @@ from __future__ import annotations
 import dataclasses
 import typing
 from dataclasses import dataclass, field
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 
 from cpgquad.cpg import CPGParams
 from cpgquad.envs.factory import CPG_ENV_ID, PAPER_HORIZON, VANILLA_ENV_ID
@@ -57,6 +58,17 @@ MorphologyConfig = mutable_schema(
         )
     ],
 )
+
+
+@dataclass
+class AppGroups:
+    """Root-schema fields of every app: the shared groups its defaults list fills in."""
+
+    robot: Any = MISSING
+    cpg: Any = MISSING
+    sim: Any = MISSING
+    env: Any = MISSING
+    morphology: Any = MISSING
 
 
 @dataclass

@@ -23,13 +23,13 @@ from typing import Any
 
 import numpy as np
 import torch as th
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents.config import DualSACConfig, make_agent
 from cpgquad.agents.dual_sac import DualSAC
-from cpgquad.config import env_kwargs_from_config, morphology_from_config
+from cpgquad.config import AppGroups, env_kwargs_from_config, morphology_from_config
 from cpgquad.envs import make_env
 from cpgquad.gaits import GaitRecord
 from cpgquad.morphology import Morphology
@@ -67,17 +67,12 @@ class EvaluationConfig:
 
 
 @dataclass
-class CoOptConfig:
-    """Keys of ``coopt.yaml`` besides the shared groups, the agent, optimizer and logger."""
+class CoOptConfig(AppGroups):
+    """Root of ``coopt.yaml``: the shared groups, agent, optimizer, logger and the run's keys."""
 
-    robot: Any = None
-    cpg: Any = None
-    sim: Any = None
-    env: Any = None
-    morphology: Any = None
-    agent: Any = None
-    optimizer: Any = None
-    logger: Any = None
+    agent: Any = MISSING
+    optimizer: Any = MISSING
+    logger: Any = MISSING
     seed: int = 0
     iterations: int = 10  # outer iterations after the initial morphologies
     initial_morphologies: list[Any] = field(  # 6 factors each, checked by Morphology

@@ -26,7 +26,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents.config import SACConfig, make_agent, register_agent_configs
 from cpgquad.apps.errors import report_bad_input
-from cpgquad.config import register_configs
+from cpgquad.config import AppGroups, register_configs
 from cpgquad.envs import make_env
 
 EPISODE_COLUMNS = (
@@ -36,14 +36,9 @@ EPISODE_COLUMNS = (
 
 
 @dataclass
-class TrainConfig:
+class TrainConfig(AppGroups):
     """Root of ``train.yaml``: the shared groups, the agent, and the run's own keys."""
 
-    robot: Any = MISSING
-    cpg: Any = MISSING
-    sim: Any = MISSING
-    env: Any = MISSING
-    morphology: Any = MISSING
     agent: Any = MISSING
     total_timesteps: int = 100_000
     seed: int = 0

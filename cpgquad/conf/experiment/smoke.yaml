@@ -1,6 +1,6 @@
 # @package _global_
 # Seconds: the whole pipeline end to end on a toy budget (tests use it).
-# Each optimizer's toy sizes are in experiment/optimizer/<optimizer>/smoke.yaml (optimizers
+# Each optimizer's toy sizes are in experiment/optimizer/smoke/<optimizer>.yaml (optimizers
 # have different option names; the optimizer's own file merges them in).
 iterations: 2
 initial_morphologies:

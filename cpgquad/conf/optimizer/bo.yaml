@@ -2,7 +2,7 @@
 defaults:
   - bo_schema
   - _self_
-  - optional /experiment/optimizer/bo@_here_: ${experiment}  # per-experiment sizes
+  - optional /experiment/optimizer@_here_: ${experiment}/bo  # experiment-specific sizes
 
 name: bo
 random_steps: 30   # Table I: random exploration steps
