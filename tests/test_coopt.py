@@ -197,3 +197,26 @@ def test_bad_values_are_refused_before_work_starts(tmp_path, overrides, fragment
         CoOptimization(cfg, tmp_path)
     assert fragment in str(err.value)
     assert not any(tmp_path.iterdir())
+
+
+def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    folder = tmp_path / "run"
+    result = coopt(
+        "experiment=smoke",
+        "iterations=1",
+        "logger=tensorboard",
+        f"hydra.run.dir={folder}",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    coopt_events = EventAccumulator(str(folder / "tensorboard" / "coopt")).Reload()
+    fitness = coopt_events.Scalars("coopt/fitness")
+    rows = table(folder / "iterations.csv")
+    assert [e.step for e in fitness] == [0, 1, 2]
+    assert [e.value for e in fitness] == pytest.approx([float(r["fitness"]) for r in rows])
+    (training_dir,) = [p for p in (folder / "tensorboard").iterdir() if p.name != "coopt"]
+    training_tags = EventAccumulator(str(training_dir)).Reload().Tags()["scalars"]
+    assert any(t.startswith("train/pop/") for t in training_tags)
+    assert any(t.startswith("train/ind/") for t in training_tags)
