@@ -220,3 +220,16 @@ def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
     training_tags = EventAccumulator(str(training_dir)).Reload().Tags()["scalars"]
     assert any(t.startswith("train/pop/") for t in training_tags)
     assert any(t.startswith("train/ind/") for t in training_tags)
+
+
+@pytest.mark.parametrize("experiment", ["smoke", "quick", "paper"])
+@pytest.mark.parametrize("optimizer", ["bo", "uniform", "pso", "coadapt"])
+def test_every_experiment_composes_with_every_optimizer(tmp_path, experiment, optimizer):
+    import cpgquad.apps.coopt  # noqa: F401  (registers the schemas)
+
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        cfg = compose(
+            config_name="coopt", overrides=[f"experiment={experiment}", f"optimizer={optimizer}"]
+        )
+    run = CoOptimization(cfg, tmp_path)
+    assert run.searcher.name == optimizer

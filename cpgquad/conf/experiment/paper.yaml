@@ -6,9 +6,7 @@ training:
   episode_steps: 1000
 evaluation:
   horizon: 1000
-optimizer:
-  random_steps: 30
-  bo_steps: 30
+# the optimizers' own defaults are the paper's (BO: 30 random + 30 GP-UCB steps)
 agent:
   buffer_size: 1000000
   pop_buffer_size: 10000000

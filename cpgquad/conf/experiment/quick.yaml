@@ -7,10 +7,7 @@ training:
 evaluation:
   horizon: 100                 # 10 s pi_pop rollouts per candidate
   workers: 2
-optimizer:
-  random_steps: 10
-  bo_steps: 10
-  batch_size: 2
+# search sizes per optimizer: experiment/optimizer/quick/<optimizer>.yaml
 agent:
   learning_starts: 200
   buffer_size: 100000

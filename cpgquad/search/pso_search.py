@@ -1,0 +1,100 @@
+"""Particle-swarm search of the morphology with pi_pop rollouts as fitness (``optimizer=pso``).
+
+Every outer iteration is a fresh swarm (the fitness changed with the last round of training),
+sampled by :class:`~cpgquad.search.pso.PSOSampler` in this iteration's Optuna study. One
+``ask`` is one generation, so the evaluator rolls a whole generation out in parallel; by default
+30 particles x 2 generations = the 60 rollouts of BO's 30 random + 30 GP-UCB steps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from optuna.distributions import FloatDistribution
+from optuna.trial import Trial
+
+from cpgquad.morphology import Morphology, MorphologyBounds
+from cpgquad.search.base import Evaluation
+from cpgquad.search.pso import PSOSampler
+from cpgquad.search.study import OptunaSearcher
+
+
+@dataclass(frozen=True)
+class Swarm:
+    """Size and update constants of a PSO (see :mod:`cpgquad.search.pso`), validated."""
+
+    particles: int
+    generations: int
+    w: float
+    c1: float
+    c2: float
+    velocity_clamp: float
+
+    def __post_init__(self) -> None:
+        for label in ("particles", "generations"):
+            value = getattr(self, label)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"optimizer.{label} = {value!r} must be a whole number >= 1")
+        for label, strict in (("w", False), ("c1", False), ("c2", False), ("velocity_clamp", True)):
+            value = getattr(self, label)
+            if not (isinstance(value, int | float) and math.isfinite(value)) or (
+                value <= 0 if strict else value < 0
+            ):
+                bound = "> 0" if strict else ">= 0"
+                raise ValueError(f"optimizer.{label} = {value!r} must be a finite number {bound}")
+
+    def sampler(self, space: dict[str, FloatDistribution], seed: int) -> PSOSampler:
+        """A fresh swarm over ``space``."""
+        return PSOSampler(
+            space,
+            n_particles=self.particles,
+            w=self.w,
+            c1=self.c1,
+            c2=self.c2,
+            velocity_clamp=self.velocity_clamp,
+            seed=seed,
+        )
+
+
+class PSOSearcher(OptunaSearcher):
+    """Global-best PSO over xi; ``particles`` rollouts per ``ask``, ``generations`` asks."""
+
+    name = "pso"
+
+    def __init__(
+        self,
+        bounds: MorphologyBounds,
+        seed: int = 0,
+        particles: int = 30,
+        generations: int = 2,
+        w: float = 0.7298,
+        c1: float = 1.49618,
+        c2: float = 1.49618,
+        velocity_clamp: float = 0.5,
+    ) -> None:
+        super().__init__(bounds, seed)
+        self.swarm = Swarm(particles, generations, w, c1, c2, velocity_clamp)
+
+    def _begin(self, agent: Any) -> None:
+        self.study = self.create_study(self.swarm.sampler(self.space, self.sampler_seed()))
+        self._generation = 0
+        self._pending: list[Trial] = []
+
+    def ask(self) -> list[Morphology]:
+        if self._pending:
+            raise RuntimeError("pso: ask() before the last generation was told")
+        if self._generation == self.swarm.generations:
+            return []
+        self._generation += 1
+        self._pending = [self.study.ask(self.space) for _ in range(self.swarm.particles)]
+        return [self.morphology(t) for t in self._pending]
+
+    def tell(self, candidates: Sequence[Morphology], evaluations: Sequence[Evaluation]) -> None:
+        if list(candidates) != [self.morphology(t) for t in self._pending]:
+            raise ValueError("pso: tell() needs exactly the candidates of the last ask()")
+        super().tell(candidates, evaluations)
+        self.tell_rollouts(self.study, self._pending, evaluations)
+        self._pending = []

@@ -1,0 +1,4 @@
+- experiment=smoke
+- iterations=4
+- optimizer=coadapt
+- seed=2
