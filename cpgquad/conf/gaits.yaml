@@ -1,0 +1,41 @@
+# cpgquad-gaits: gaits on one morphology (§V-C, Tables II-III), e.g.
+#   cpgquad-gaits mode=classical morphology.hind_leg_length=1.2
+#   cpgquad-gaits mode=pso pso.particles=30 pso.iterations=100
+#   cpgquad-gaits mode=policy policy.path=outputs/train/.../model.zip
+# Writes gaits.csv (one row per evaluated gait), contacts.csv (stance per leg and mini-step),
+# gait.json (the best gait) and, with record=true, <gait>.gif into the Hydra run folder.
+defaults:
+  - gaits_schema
+  - robot: mg90s_pla
+  - cpg: paper
+  - sim: pybullet
+  - env: cpg
+  - morphology: nominal
+  - _self_
+
+mode: classical      # classical | pso | policy
+gait: all            # classical mode: walk | trot | pace | all
+steps: 100           # RL steps (CPG cycles, 0.1 s each) per rollout
+seed: 0              # reset seed of every rollout (the CPG's initial phases follow from it)
+workers: 2           # rollout worker processes (0: in this process)
+pso:
+  particles: 30
+  iterations: 100
+  seed: 0
+  seed_classical: true  # put walk, trot and pace on the first particles of generation 0
+policy:
+  path: null         # model.zip (DualSAC or SAC trained on env=cpg) or gait.json
+  network: individual  # DualSAC network: individual | population
+contact_cycles: 4    # cycles of foot contacts written to contacts.csv per gait
+contact_warmup: 10   # cycles played before they are recorded
+record: false        # write <gait>.gif of each gait, rendered headless
+record_steps: 20     # RL steps in the video
+record_every: 8      # mini-steps per frame: N / 8 = 3 frames per cycle, 30 fps at 10 Hz
+torch_threads: 1     # mode=policy: intra-op threads of the network (1 suits shared machines)
+
+hydra:
+  run:
+    dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/gaits/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}

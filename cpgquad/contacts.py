@@ -1,0 +1,116 @@
+"""Foot contacts of a gait over time (Fig. 8's stance/swing diagrams) and rendered frames.
+
+:func:`trace_gait` plays constant phases on a CPG env one physics mini-step at a time, the way
+:class:`~cpgquad.envs.CPGActionWrapper` does, and records after every mini-step which feet touch
+the floor (stance) and, if asked, a rendered frame. :func:`stance_timing` turns such a trace
+into each leg's stance timing as a fraction of the cycle, which is how the phase relations a
+gait's name promises are checked in the simulated contacts rather than in its phase vector.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from cpgquad.envs.cpg_wrapper import CPGActionWrapper
+from cpgquad.envs.quadruped import QuadrupedEnv, check_action
+
+
+@dataclass
+class GaitTrace:
+    """What :func:`trace_gait` saw.
+
+    Attributes:
+        contacts: (n, 4) bools, stance of FL, FR, HL, HR after each recorded mini-step.
+        steps_per_cycle: N, the mini-steps of one CPG cycle.
+        dt: seconds per mini-step.
+        fell: whether the robot fell (the trace then stops early).
+        frames: rendered RGB frames (empty unless ``frame_every`` was given).
+    """
+
+    contacts: np.ndarray
+    steps_per_cycle: int
+    dt: float
+    fell: bool = False
+    frames: list[np.ndarray] = field(default_factory=list)
+
+
+def _cpg_wrapper(env: gym.Env) -> CPGActionWrapper:
+    inner = env
+    while not isinstance(inner, CPGActionWrapper):
+        if not isinstance(inner, gym.Wrapper):
+            raise ValueError(f"trace_gait needs a CPG env (cpgquad/QuadrupedCPG-v0), got {env}")
+        inner = inner.env
+    return inner
+
+
+def trace_gait(
+    env: gym.Env,
+    phases: Sequence[float],
+    cycles: int,
+    *,
+    warmup_cycles: int = 0,
+    seed: int = 0,
+    frame_every: int | None = None,
+) -> GaitTrace:
+    """Reset ``env`` with ``seed`` and play ``phases`` for ``warmup_cycles + cycles`` cycles.
+
+    Contacts (and frames, one every ``frame_every`` mini-steps, which needs
+    ``render_mode="rgb_array"``) are recorded during the last ``cycles`` cycles only, so the
+    CPG's start-up transient can be skipped. The reset and the CPG are those of ``env.step``.
+    """
+    if cycles < 1 or warmup_cycles < 0:
+        raise ValueError(f"cycles = {cycles} must be >= 1 and warmup_cycles >= 0")
+    if frame_every is not None and frame_every < 1:
+        raise ValueError(f"frame_every = {frame_every} must be a whole number >= 1 or None")
+    target = check_action(phases, "trace_gait")
+    wrapper = _cpg_wrapper(env)
+    robot: QuadrupedEnv = env.unwrapped
+    env.reset(seed=seed)
+    contacts: list[np.ndarray] = []
+    frames: list[np.ndarray] = []
+    fell = False
+    for cycle in range(warmup_cycles + cycles):
+        recording = cycle >= warmup_cycles
+        for joint_targets in robot.clip_targets(wrapper.cpg.cycle(target)).tolist():
+            _, _, fell = robot.advance(joint_targets)
+            if recording:
+                contacts.append(robot.foot_contacts())
+                if frame_every and (len(contacts) - 1) % frame_every == 0:
+                    frames.append(env.render())
+            if fell:
+                break
+        if fell:
+            break
+    return GaitTrace(
+        contacts=np.array(contacts, dtype=bool).reshape(-1, 4),
+        steps_per_cycle=wrapper.cpg.steps_per_cycle,
+        dt=robot.sim.dt,
+        fell=fell,
+        frames=frames,
+    )
+
+
+def stance_timing(trace: GaitTrace) -> np.ndarray:
+    """Each leg's stance centre as a fraction of the cycle in [0, 1), shape (4,).
+
+    The circular mean of the mini-step phase ``2 pi k / N`` over the mini-steps in stance; a
+    leg that is always or never on the ground has no timing (NaN).
+    """
+    n = trace.steps_per_cycle
+    angle = 2 * np.pi * (np.arange(len(trace.contacts)) % n) / n
+    stance = trace.contacts.astype(float)
+    resultant = (stance * np.exp(1j * angle)[:, None]).sum(axis=0) / np.maximum(
+        stance.sum(axis=0), 1
+    )
+    timing = (np.angle(resultant) / (2 * np.pi)) % 1.0
+    timing[np.abs(resultant) < 0.2] = np.nan
+    return timing
+
+
+def cycle_lag(timing: np.ndarray, leader: int, follower: int) -> float:
+    """How long after leg ``leader`` leg ``follower`` is in stance, in cycles, in [-0.5, 0.5)."""
+    return float((timing[follower] - timing[leader] + 0.5) % 1.0 - 0.5)

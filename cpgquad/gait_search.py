@@ -1,0 +1,111 @@
+"""Gaits on one body: evaluate constant phase vectors and search them with PSO (§V-C2).
+
+Rollouts go through :class:`~cpgquad.search.evaluate.CandidateEvaluator` (parallel worker
+processes): the body is repeated once per gait and the "policy" returns each candidate's own
+constant phases every step. The PSO is :class:`~cpgquad.search.PSOSampler` over the 4 phases in
+[-pi, pi], maximising the distance covered; the first particles of generation 0 can be placed
+on given gaits (the classical ones), so the search is elitist with respect to them: the best
+gait found is never worse than the best of those starting gaits under the same rollout.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import optuna
+from optuna.distributions import FloatDistribution
+
+from cpgquad.morphology import Morphology
+from cpgquad.search.base import Evaluation
+from cpgquad.search.evaluate import CandidateEvaluator
+from cpgquad.search.pso import PSOSampler
+
+PHASE_NAMES = ("phase_fl", "phase_fr", "phase_hl", "phase_hr")
+"""Search-space names of the four phases, leg order FL, FR, HL, HR."""
+
+
+class ConstantPhases:
+    """A batch "policy" that sends candidate i the same 4 phases every step."""
+
+    def __init__(self, phases: np.ndarray) -> None:
+        self.phases = np.asarray(phases, dtype=np.float32).reshape(-1, 4)
+
+    def __call__(self, observations: np.ndarray) -> np.ndarray:
+        return self.phases
+
+
+def evaluate_gaits(
+    evaluator: CandidateEvaluator,
+    morphology: Morphology,
+    phases: Sequence[Sequence[float]] | np.ndarray,
+    steps: int,
+) -> list[Evaluation]:
+    """One deterministic ``steps``-step rollout of each phase vector on ``morphology``."""
+    batch = np.asarray(phases, dtype=float).reshape(-1, 4)
+    return evaluator.evaluate(ConstantPhases(batch), [morphology] * len(batch), horizon=steps)
+
+
+@dataclass(frozen=True)
+class PSOTrial:
+    """One particle's rollout: where it was and what it did."""
+
+    generation: int
+    particle: int
+    phases: tuple[float, float, float, float]
+    evaluation: Evaluation
+
+
+@dataclass(frozen=True)
+class PSOGaitResult:
+    """The best gait of a search and every rollout it ran."""
+
+    phases: tuple[float, float, float, float]
+    evaluation: Evaluation
+    trials: tuple[PSOTrial, ...]
+
+
+def pso_gait_search(
+    evaluator: CandidateEvaluator,
+    morphology: Morphology,
+    steps: int,
+    particles: int = 30,
+    iterations: int = 100,
+    seed: int = 0,
+    initial: Mapping[str, Sequence[float]] | None = None,
+) -> PSOGaitResult:
+    """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
+
+    ``iterations`` generations of ``particles`` rollouts each, one generation in parallel at a
+    time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
+    """
+    for key, value in (("particles", particles), ("iterations", iterations), ("steps", steps)):
+        if not isinstance(value, int) or value < 1:
+            raise ValueError(f"pso.{key} = {value!r} must be a whole number >= 1")
+    starts = np.array(list((initial or {}).values()), dtype=float).reshape(-1, 4)
+    if len(starts) > particles:
+        raise ValueError(f"{len(starts)} initial gaits do not fit in pso.particles = {particles}")
+    space = {name: FloatDistribution(-math.pi, math.pi) for name in PHASE_NAMES}
+    sampler = PSOSampler(space, n_particles=particles, seed=seed)
+    if len(starts):
+        state = sampler.state_dict()
+        positions = np.array(state["positions"])
+        positions[: len(starts)] = np.clip(starts, -math.pi, math.pi)
+        state["positions"] = state["personal_best_positions"] = positions.tolist()
+        sampler.load_state_dict(state)
+    study = optuna.create_study(sampler=sampler, direction="maximize")
+    trials: list[PSOTrial] = []
+    for generation in range(iterations):
+        asked = [study.ask(space) for _ in range(particles)]
+        phases = np.array([[t.params[n] for n in PHASE_NAMES] for t in asked])
+        for particle, (trial, evaluation) in enumerate(
+            zip(asked, evaluate_gaits(evaluator, morphology, phases, steps), strict=True)
+        ):
+            study.tell(trial, evaluation.distance)
+            trials.append(
+                PSOTrial(generation, particle, tuple(phases[particle].tolist()), evaluation)
+            )
+    best = max(trials, key=lambda t: t.evaluation.distance)
+    return PSOGaitResult(best.phases, best.evaluation, tuple(trials))

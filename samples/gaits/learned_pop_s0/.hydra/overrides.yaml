@@ -1,0 +1,4 @@
+- mode=policy
+- policy.network=population
+- policy.path=/tmp/cpgq6/train/dual_sac_cpg_s0/model.zip
+- workers=0

@@ -1,0 +1,5 @@
+- mode=pso
+- workers=2
+- steps=100
+- pso.particles=30
+- pso.iterations=10

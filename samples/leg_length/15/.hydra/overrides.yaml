@@ -1,0 +1,5 @@
+- mode=classical
+- workers=0
+- steps=100
+- morphology.front_leg_length=1.1
+- morphology.hind_leg_length=0.8

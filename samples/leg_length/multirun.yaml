@@ -1,0 +1,246 @@
+hydra:
+  run:
+    dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: /tmp/cpgq6/leg_length
+    subdir: ${hydra.job.num}
+  launcher:
+    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+  sweeper:
+    _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
+    max_batch_size: null
+    params: null
+  help:
+    app_name: ${hydra.job.name}
+    header: '${hydra.help.app_name} is powered by Hydra.
+
+      '
+    footer: 'Powered by Hydra (https://hydra.cc)
+
+      Use --hydra-help to view Hydra specific help
+
+      '
+    template: '${hydra.help.header}
+
+      == Configuration groups ==
+
+      Compose your configuration from those groups (group=option)
+
+
+      $APP_CONFIG_GROUPS
+
+
+      == Config ==
+
+      Override anything in the config (foo.bar=value)
+
+
+      $CONFIG
+
+
+      ${hydra.help.footer}
+
+      '
+  hydra_help:
+    template: 'Hydra (${hydra.runtime.version})
+
+      See https://hydra.cc for more info.
+
+
+      == Flags ==
+
+      $FLAGS_HELP
+
+
+      == Configuration groups ==
+
+      Compose your configuration from those groups (For example, append hydra/job_logging=disabled
+      to command line)
+
+
+      $HYDRA_CONFIG_GROUPS
+
+
+      Use ''--cfg hydra'' to Show the Hydra config.
+
+      '
+    hydra_help: ???
+  hydra_logging:
+    version: 1
+    formatters:
+      simple:
+        format: '[%(asctime)s][HYDRA] %(message)s'
+    handlers:
+      console:
+        class: logging.StreamHandler
+        formatter: simple
+        stream: ext://sys.stdout
+    root:
+      level: INFO
+      handlers:
+      - console
+    loggers:
+      logging_example:
+        level: DEBUG
+    disable_existing_loggers: false
+  job_logging:
+    version: 1
+    formatters:
+      simple:
+        format: '[%(asctime)s][%(name)s][%(levelname)s] - %(message)s'
+    handlers:
+      console:
+        class: logging.StreamHandler
+        formatter: simple
+        stream: ext://sys.stdout
+      file:
+        class: logging.FileHandler
+        formatter: simple
+        filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
+    root:
+      level: INFO
+      handlers:
+      - console
+      - file
+    disable_existing_loggers: false
+  env: {}
+  mode: MULTIRUN
+  searchpath: []
+  callbacks: {}
+  output_subdir: .hydra
+  overrides:
+    hydra:
+    - hydra.sweep.dir=/tmp/cpgq6/leg_length
+    - hydra.mode=MULTIRUN
+    task:
+    - mode=classical
+    - workers=0
+    - steps=100
+    - morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2
+    - morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2
+  job:
+    name: gaits
+    chdir: null
+    override_dirname: mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
+    id: ???
+    num: ???
+    config_name: gaits
+    env_set: {}
+    env_copy: []
+    config:
+      override_dirname:
+        kv_sep: '='
+        item_sep: ','
+        exclude_keys: []
+  runtime:
+    version: 1.3.8
+    version_base: '1.3'
+    cwd: /tmp/cpgq6
+    config_sources:
+    - path: hydra.conf
+      schema: pkg
+      provider: hydra
+    - path: cpgquad.conf
+      schema: pkg
+      provider: main
+    - path: ''
+      schema: structured
+      provider: schema
+    output_dir: ???
+    choices:
+      morphology: nominal
+      env: cpg
+      sim: pybullet
+      cpg: paper
+      robot: mg90s_pla
+      hydra/env: default
+      hydra/callbacks: null
+      hydra/job_logging: default
+      hydra/hydra_logging: default
+      hydra/hydra_help: default
+      hydra/help: default
+      hydra/sweeper: basic
+      hydra/launcher: basic
+      hydra/output: default
+  verbose: false
+robot:
+  body_length: 0.11
+  body_width: 0.07
+  body_height: 0.035
+  body_density: 408.0
+  leg_length: 0.05
+  leg_radius: 0.005
+  leg_density: 1240.0
+  edge_offset: 0.01
+  servo_max_torque: 0.2
+  servo_max_velocity: 10.47
+  joint_lower: -1.5707963267948966
+  joint_upper: 1.5707963267948966
+cpg:
+  f: 10.0
+  R: 0.4
+  X: 0.04
+  a_r: 20.0
+  a_x: 20.0
+  mu: 20.0
+  dt: ${sim.dt}
+sim:
+  dt: 0.004166666666666667
+  gravity: -9.81
+  lateral_friction: 0.8
+  position_gain: 0.3
+  velocity_gain: 1.0
+  alpha1: 0.001
+  alpha2: 0.05
+  alive_bonus: 0.05
+  max_tilt: 1.0
+  min_height: 0.02
+  settle_steps: 24
+  spawn_clearance: 0.002
+env:
+  kind: cpg
+  max_episode_steps: null
+morphology:
+  body_width: 1.0
+  body_length: 1.0
+  front_leg_length: 1.0
+  front_leg_radius: 1.0
+  hind_leg_length: 1.0
+  hind_leg_radius: 1.0
+  bounds:
+    body_width:
+    - 0.8
+    - 1.2
+    body_length:
+    - 0.8
+    - 1.2
+    front_leg_length:
+    - 0.8
+    - 1.2
+    front_leg_radius:
+    - 0.8
+    - 1.2
+    hind_leg_length:
+    - 0.8
+    - 1.2
+    hind_leg_radius:
+    - 0.8
+    - 1.2
+mode: classical
+gait: all
+steps: 100
+seed: 0
+workers: 0
+pso:
+  particles: 30
+  iterations: 100
+  seed: 0
+  seed_classical: true
+policy:
+  path: null
+  network: individual
+contact_cycles: 4
+contact_warmup: 10
+record: false
+record_steps: 20
+record_every: 8
