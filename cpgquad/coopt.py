@@ -37,6 +37,7 @@ from cpgquad.runs import XI_COLUMNS, RunFolder
 from cpgquad.search.base import Evaluation, MorphologySearcher, derived_seed
 from cpgquad.search.evaluate import CandidateEvaluator
 from cpgquad.search.registry import make_searcher
+from cpgquad.tracking import NullTracker
 
 DEFAULT_INITIAL_MORPHOLOGIES = [
     [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],  # nominal
@@ -108,7 +109,7 @@ class CoOptimization:
     cfg: DictConfig
     run_dir: Path
     log: Callable[[str], None] = logging.getLogger("cpgquad.coopt").info
-    tracker: Any = None  # a cpgquad.tracking.Tracker; None: no tracking
+    tracker: NullTracker = field(default_factory=NullTracker)  # or a TensorBoard / W&B one
 
     def __post_init__(self) -> None:
         cfg = self.cfg
@@ -124,8 +125,7 @@ class CoOptimization:
                 f"agent={cfg.agent.name} is not allowed here: co-optimisation needs "
                 "agent=dual_sac (population and individual networks)"
             )
-        self.base_morphology = morphology_from_config(cfg)
-        self.bounds = self.base_morphology.bounds
+        self.bounds = morphology_from_config(cfg).bounds
         self.initial = [
             Morphology.from_array(m, bounds=self.bounds) for m in cfg.initial_morphologies
         ]
@@ -143,10 +143,6 @@ class CoOptimization:
             seed=cfg.seed,
         )
         self.folder = RunFolder(self.run_dir)
-        if self.tracker is None:
-            from cpgquad.tracking import NullTracker
-
-            self.tracker = NullTracker()
         self.total = len(self.initial) + cfg.iterations
 
     # ------------------------------------------------------------------ pieces

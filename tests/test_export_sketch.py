@@ -37,11 +37,12 @@ def _gait(f: float = 2.0, R: float = 0.4, name: str = "g") -> GaitRecord:
                              name=name)
 
 
+@pytest.mark.parametrize("example", ["trot_nominal", "coopt_mg90s"])
 @pytest.mark.parametrize("mode", ["playback", "cpg"])
-def test_committed_example_regenerates_identically(mode: str, tmp_path: Path):
-    name = f"trot_nominal_{mode}"
-    result = _export_app(f"source={EXAMPLE_GAIT}", f"mode={mode}", f"out={tmp_path}",
-                         f"name={name}")
+def test_committed_example_regenerates_identically(example: str, mode: str, tmp_path: Path):
+    name = f"{example}_{mode}"
+    source = ARDUINO / f"{example}.gait.json"
+    result = _export_app(f"source={source}", f"mode={mode}", f"out={tmp_path}", f"name={name}")
     assert result.returncode == 0, result.stderr
     committed, fresh = ARDUINO / name, tmp_path / name
     assert Path(result.stdout.strip()) == fresh / f"{name}.ino"
