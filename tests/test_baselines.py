@@ -51,8 +51,12 @@ def config(optimizer: str, *extra: str):
         )
 
 
-def co_optimization(optimizer: str, folder: Path, tracker=None) -> CoOptimization:
-    return CoOptimization(config(optimizer), folder, log=lambda _: None, tracker=tracker)
+def co_optimization(
+    optimizer: str, folder: Path, tracker: NullTracker | None = None
+) -> CoOptimization:
+    return CoOptimization(
+        config(optimizer), folder, log=lambda _: None, tracker=tracker or NullTracker()
+    )
 
 
 def tables(folder: Path) -> tuple[list[str], str, str]:
