@@ -116,6 +116,7 @@ def test_joblib_multirun_with_wandb_gives_one_wandb_run_per_job(tmp_path):
         "-m",
         "experiment=smoke",
         "seed=0,1",
+        "evaluation.workers=1",  # evaluation processes started from inside joblib's workers
         "logger=wandb",
         "hydra/launcher=joblib",
         f"hydra.sweep.dir={tmp_path}/sweep",

@@ -108,6 +108,10 @@ class CandidateEvaluator:
         if self._processes:
             return
         context = mp.get_context("spawn")  # no fork: the parent holds torch threads and PyBullet
+        if mp.get_start_method(allow_none=True) not in (None, "spawn", "fork", "forkserver"):
+            # Inside joblib's loky workers (Hydra's joblib launcher) the default start method is
+            # "loky"; a spawned child restores the parent's default and cannot find that one.
+            mp.set_start_method("spawn", force=True)
         for _ in range(self.workers):
             parent, child = context.Pipe()
             process = context.Process(target=_worker, args=(child, self.env_kwargs), daemon=True)
