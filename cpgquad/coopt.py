@@ -29,6 +29,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents.config import DualSACConfig, make_agent
 from cpgquad.agents.dual_sac import DualSAC
+from cpgquad.checks import require_whole
 from cpgquad.config import AppGroups, env_kwargs_from_config, morphology_from_config
 from cpgquad.envs import make_env
 from cpgquad.gaits import GaitRecord
@@ -97,11 +98,6 @@ class _EpisodeReturns(BaseCallback):
         return True
 
 
-def _positive(name: str, value: int) -> None:
-    if not isinstance(value, int) or value < 1:
-        raise ValueError(f"{name} = {value!r} must be a whole number >= 1")
-
-
 @dataclass
 class CoOptimization:
     """One run of Algorithm 1 in ``run_dir`` (fresh or resumed)."""
@@ -113,10 +109,10 @@ class CoOptimization:
 
     def __post_init__(self) -> None:
         cfg = self.cfg
-        _positive("iterations", cfg.iterations)
-        _positive("training.steps_per_morphology", cfg.training.steps_per_morphology)
-        _positive("training.episode_steps", cfg.training.episode_steps)
-        _positive("evaluation.gait_steps", cfg.evaluation.gait_steps)
+        require_whole("iterations", cfg.iterations)
+        require_whole("training.steps_per_morphology", cfg.training.steps_per_morphology)
+        require_whole("training.episode_steps", cfg.training.episode_steps)
+        require_whole("evaluation.gait_steps", cfg.evaluation.gait_steps)
         if not cfg.initial_morphologies:
             raise ValueError("initial_morphologies is empty: give at least one hand-set body")
         self.agent_config = OmegaConf.to_object(cfg.agent)

@@ -18,6 +18,7 @@ import numpy as np
 import optuna
 from optuna.distributions import FloatDistribution
 
+from cpgquad.checks import require_whole
 from cpgquad.morphology import Morphology
 from cpgquad.search.base import Evaluation
 from cpgquad.search.evaluate import CandidateEvaluator
@@ -82,8 +83,7 @@ def pso_gait_search(
     time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
     """
     for key, value in (("particles", particles), ("iterations", iterations), ("steps", steps)):
-        if not isinstance(value, int) or value < 1:
-            raise ValueError(f"pso.{key} = {value!r} must be a whole number >= 1")
+        require_whole(f"pso.{key}", value)
     starts = np.array(list((initial or {}).values()), dtype=float).reshape(-1, 4)
     if len(starts) > particles:
         raise ValueError(f"{len(starts)} initial gaits do not fit in pso.particles = {particles}")

@@ -37,6 +37,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from cpgquad.apps.errors import report_bad_input
+from cpgquad.checks import require_whole
 from cpgquad.config import AppGroups, env_kwargs_from_config, register_configs
 from cpgquad.contacts import trace_gait
 from cpgquad.envs import make_env
@@ -113,11 +114,9 @@ def _check(cfg: DictConfig) -> None:
     if cfg.gait not in allowed:
         raise ValueError(f"gait = {cfg.gait!r} is not allowed; choose one of {allowed}")
     for key in ("steps", "contact_cycles", "record_steps", "record_every", "torch_threads"):
-        if cfg[key] < 1:
-            raise ValueError(f"{key} = {cfg[key]} must be a whole number >= 1")
+        require_whole(key, cfg[key])
     for key in ("workers", "contact_warmup"):
-        if cfg[key] < 0:
-            raise ValueError(f"{key} = {cfg[key]} must be a whole number >= 0")
+        require_whole(key, cfg[key], 0)
     if cfg.mode == "policy":
         path = cfg.policy.path
         if path is None:

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from bayes_opt import BayesianOptimization, acquisition
 
+from cpgquad.checks import require_whole
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
 from cpgquad.search.base import MorphologySearcher, derived_seed
 
@@ -42,10 +43,7 @@ class BayesianSearcher(MorphologySearcher):
             ("bo_steps", bo_steps, 0),
             ("batch_size", batch_size, 1),
         ):
-            if not isinstance(value, int) or value < minimum:
-                raise ValueError(
-                    f"optimizer.{label} = {value!r} must be a whole number >= {minimum}"
-                )
+            require_whole(f"optimizer.{label}", value, minimum)
         if not math.isfinite(beta) or beta <= 0:
             raise ValueError(f"optimizer.beta = {beta!r} must be a finite number > 0")
         self.random_steps = random_steps

@@ -32,6 +32,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.sac.policies import SACPolicy
 
 from cpgquad.agents.buffers import stored_size
+from cpgquad.checks import require_whole
 from cpgquad.envs.quadruped import OBS_ENV_DIM
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
 from cpgquad.search.pso import GENERATION_KEY, PARTICLE_KEY
@@ -88,10 +89,7 @@ class CoadaptSearcher(OptunaSearcher):
     ) -> None:
         super().__init__(bounds, seed)
         self.swarm = Swarm(particles, generations, w, c1, c2, velocity_clamp)
-        if not isinstance(start_states, int) or isinstance(start_states, bool) or start_states < 1:
-            raise ValueError(
-                f"optimizer.start_states = {start_states!r} must be a whole number >= 1"
-            )
+        require_whole("optimizer.start_states", start_states)
         self.start_states = start_states
 
     def _begin(self, agent: Any) -> None:

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from cpgquad.checks import require_whole
 from cpgquad.envs.factory import make_cpg_env
 from cpgquad.envs.quadruped import OBS_DIM
 from cpgquad.morphology import Morphology
@@ -91,12 +92,10 @@ class CandidateEvaluator:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.horizon, int) or self.horizon < 1:
-            raise ValueError(f"evaluation.horizon = {self.horizon!r} must be a whole number >= 1")
+        require_whole("evaluation.horizon", self.horizon)
         if not 0.0 < self.discount <= 1.0:
             raise ValueError(f"evaluation.discount = {self.discount!r} must be in (0, 1]")
-        if not isinstance(self.workers, int) or self.workers < 0:
-            raise ValueError(f"evaluation.workers = {self.workers!r} must be a whole number >= 0")
+        require_whole("evaluation.workers", self.workers, 0)
         self._local: EnvBatch | None = None
         self._pipes: list = []
         self._processes: list = []

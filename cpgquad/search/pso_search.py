@@ -16,6 +16,7 @@ from typing import Any
 from optuna.distributions import FloatDistribution
 from optuna.trial import Trial
 
+from cpgquad.checks import require_whole
 from cpgquad.morphology import Morphology, MorphologyBounds
 from cpgquad.search.base import Evaluation
 from cpgquad.search.pso import PSOSampler
@@ -35,9 +36,7 @@ class Swarm:
 
     def __post_init__(self) -> None:
         for label in ("particles", "generations"):
-            value = getattr(self, label)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise ValueError(f"optimizer.{label} = {value!r} must be a whole number >= 1")
+            require_whole(f"optimizer.{label}", getattr(self, label))
         for label, strict in (("w", False), ("c1", False), ("c2", False), ("velocity_clamp", True)):
             value = getattr(self, label)
             if not (isinstance(value, int | float) and math.isfinite(value)) or (
