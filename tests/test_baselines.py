@@ -1,5 +1,7 @@
 """Morphology baselines: uniform, PSO on rollouts, co-adaptation's PSO on Q_pop (issue 5)."""
 
+import json
+import wsgiref.util
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +11,7 @@ import torch as th
 from hydra import compose, initialize_config_module
 from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
+from optuna_dashboard import wsgi
 
 import cpgquad.apps.coopt  # noqa: F401  (registers the schemas)
 from cpgquad.agents.buffers import stored_size
@@ -23,6 +26,7 @@ from cpgquad.search.uniform import UniformSearcher
 from cpgquad.tracking import NullTracker
 
 BASELINES = ["uniform", "pso", "coadapt"]
+OPTIMIZERS = ["bo", *BASELINES]
 SEARCHED = ["iteration-0001", "iteration-0002"]  # smoke: 2 hand-set bodies, 2 searched ones
 XI = [f"xi{k}" for k in range(1, 7)]
 
@@ -80,9 +84,9 @@ def studies(folder: Path) -> dict[str, list[tuple]]:
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
-    """Each baseline's smoke co-optimisation, run through; (folder, trained agent)."""
+    """Each optimizer's smoke co-optimisation, run through; (folder, trained agent)."""
     runs = {}
-    for optimizer in BASELINES:
+    for optimizer in OPTIMIZERS:
         folder = tmp_path_factory.mktemp(optimizer) / "run"
         run = co_optimization(optimizer, folder)
         run.run()
@@ -127,6 +131,48 @@ def test_pso_killed_in_mid_search_repeats_that_search_identically(uninterrupted,
     co_optimization("pso", folder).run()
     assert tables(folder) == tables(reference)
     assert studies(folder) == studies(reference)
+
+
+def dashboard_get(folder: Path, path: str) -> dict:
+    """What optuna-dashboard's API answers for ``path`` on the run's journal."""
+    app = wsgi(JournalStorage(JournalFileBackend(str(folder / "optuna.journal"))))
+    environ: dict = {}
+    wsgiref.util.setup_testing_defaults(environ)
+    environ["PATH_INFO"] = path
+    status = []
+    body = b"".join(app(environ, lambda code, headers, exc_info=None: status.append(code)))
+    assert status == ["200 OK"], body[:500]
+    return json.loads(body)
+
+
+@pytest.mark.parametrize("optimizer", OPTIMIZERS)
+def test_optuna_dashboard_opens_every_optimizers_journal(uninterrupted, optimizer):
+    folder = uninterrupted[optimizer][0]
+    summaries = dashboard_get(folder, "/api/studies")["study_summaries"]
+    assert [s["study_name"] for s in summaries] == SEARCHED
+    recorded = studies(folder)
+    for summary in summaries:
+        study = dashboard_get(folder, f"/api/studies/{summary['study_id']}")
+        assert len(study["trials"]) == len(recorded[summary["study_name"]]) > 0
+        assert {"key": "optimizer", "value": optimizer} in study["user_attrs"]
+
+
+def test_bo_journal_holds_every_evaluated_candidate(uninterrupted):
+    folder = uninterrupted["bo"][0]
+    recorded = studies(folder)
+    lines = (folder / "candidates.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    candidates = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    for name in SEARCHED:
+        rows = [c for c in candidates if int(c["iteration"]) == int(name.split("-")[1])]
+        trials = recorded[name]
+        assert len(trials) == len(rows) == 5  # smoke: 3 random + 2 GP-UCB
+        assert [t[3]["proposal"] for t in trials] == ["random"] * 3 + ["gp-ucb"] * 2
+        for (state, params, values, attrs), row in zip(trials, rows, strict=True):
+            assert state == optuna.trial.TrialState.COMPLETE
+            assert [params[n] for n in MORPHOLOGY_FIELDS] == [float(row[x]) for x in XI]
+            assert values == [float(row["fitness"])]
+            assert attrs["distance"] == float(row["distance"])
 
 
 def test_pso_run_evaluates_whole_generations_and_moves_to_the_best(uninterrupted):

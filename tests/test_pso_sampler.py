@@ -293,3 +293,16 @@ def test_fits_the_morphology_and_gait_searches():
         for t in trials:
             study.tell(t, math.cos(t.params["phi0"] - t.params["phi1"]))
     assert sampler.generation == 2 and len(study.trials) == 90
+
+
+def test_the_study_is_replayed_once_then_only_the_current_generation_is_read(monkeypatch):
+    replays = []
+    replay = PSOSampler._replay
+    monkeypatch.setattr(
+        PSOSampler, "_replay", lambda self, study: replays.append(study) or replay(self, study)
+    )
+    study, sampler = run(N * 5, seed=3)
+    assert len(replays) == 1  # an O(trials) scan per ask made long swarms quadratic
+    sampler.load_state_dict(sampler.state_dict())
+    study.optimize(minimize_objective, n_trials=1)
+    assert len(replays) == 2  # a loaded state is checked against the study again

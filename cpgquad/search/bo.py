@@ -1,8 +1,14 @@
-"""Bayesian optimisation of the morphology with GP-UCB (eq 31), via ``bayes_opt``."""
+"""Bayesian optimisation of the morphology with GP-UCB (eq 31), via ``bayes_opt``.
+
+``bayes_opt`` proposes the points; every evaluated candidate is also recorded as a trial of the
+iteration's Optuna study (user attr ``proposal`` = ``random`` or ``gp-ucb``), so a BO run has the
+same ``optuna.journal`` as the other optimizers.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -10,10 +16,11 @@ from bayes_opt import BayesianOptimization, acquisition
 
 from cpgquad.checks import require_whole
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
-from cpgquad.search.base import MorphologySearcher, derived_seed
+from cpgquad.search.base import Evaluation, derived_seed
+from cpgquad.search.study import OptunaSearcher
 
 
-class BayesianSearcher(MorphologySearcher):
+class BayesianSearcher(OptunaSearcher):
     """GP-UCB over xi: ``random_steps`` uniform samples, then ``bo_steps`` suggestions.
 
     Each outer iteration starts a fresh Gaussian process, because the fitness (the population
@@ -53,6 +60,7 @@ class BayesianSearcher(MorphologySearcher):
 
     def _begin(self, agent: Any) -> None:
         self._rounds = 0
+        self.study = self.create_study()
 
     def _optimizer(self) -> BayesianOptimization:
         """A fresh GP on this iteration's data (deterministic: seeded by iteration and round)."""
@@ -73,6 +81,7 @@ class BayesianSearcher(MorphologySearcher):
 
     def ask(self) -> list[Morphology]:
         told = len(self.candidates)
+        self._proposal = "random" if told < self.random_steps else "gp-ucb"
         if told < self.random_steps:
             return [self.bounds.sample(self.rng) for _ in range(self.random_steps - told)]
         remaining = self.random_steps + self.bo_steps - told
@@ -91,3 +100,7 @@ class BayesianSearcher(MorphologySearcher):
             batch.append(candidate)
             optimizer.register(params=candidate.to_dict(), target=liar)
         return batch
+
+    def tell(self, candidates: Sequence[Morphology], evaluations: Sequence[Evaluation]) -> None:
+        super().tell(candidates, evaluations)
+        self.add_rollouts(self.study, candidates, evaluations, proposal=self._proposal)

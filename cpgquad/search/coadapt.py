@@ -12,9 +12,9 @@ otherwise drifts to bodies whose value one critic overestimates. All particles o
 are scored in one batched forward pass of actor and critics (ksluck/Coadaptation scores them
 one by one). No rollouts: ``ask`` returns nothing.
 
-The swarm runs in an in-memory study: Optuna's journal costs ~25 ms and ~2 kB per trial, and
-:class:`~cpgquad.search.pso.PSOSampler` rescans the study's trials at every ask, so a swarm of
-thousands of trials is only affordable in memory. The run's journal study of the iteration
+The swarm runs in an in-memory study (about 0.6 ms per trial, flat in the number of trials:
+``python -m benchmarks.pso_sampler``): Optuna's journal costs ~25 ms and ~2 kB per trial, too
+much for the 175,000 trials of a 700 x 250 swarm. The run's journal study of the iteration
 gets one trial per generation: that generation's best particle, with its surrogate fitness and
 user attrs ``generation`` and ``particle``.
 """

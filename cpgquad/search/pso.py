@@ -158,9 +158,13 @@ class PSOSampler(BaseSampler):
         """Assign the new trial to the next free particle of the current generation."""
         try:
             self._raise_error_if_multi_objective(study)
-            current = self._sync(study)
-            if len(current) >= self._n:
-                running = sorted(t.number for t in current.values() if not t.state.is_finished())
+            asked = self._sync(study)
+            if asked >= self._n:
+                running = sorted(
+                    t.number
+                    for t in map(study._storage.get_trial, self._members.values())
+                    if not t.state.is_finished()
+                )
                 raise RuntimeError(
                     f"PSOSampler: trial {trial.number} would start generation "
                     f"{self._generation + 1}, but generation {self._generation} is not finished "
@@ -172,7 +176,8 @@ class PSOSampler(BaseSampler):
             study._storage.set_trial_state_values(trial._trial_id, TrialState.FAIL)
             raise
         study._storage.set_trial_system_attr(trial._trial_id, GENERATION_KEY, self._generation)
-        study._storage.set_trial_system_attr(trial._trial_id, PARTICLE_KEY, len(current))
+        study._storage.set_trial_system_attr(trial._trial_id, PARTICLE_KEY, asked)
+        self._members[asked] = trial._trial_id
 
     def sample_relative(
         self, study: Study, trial: FrozenTrial, search_space: dict[str, BaseDistribution]
@@ -257,6 +262,7 @@ class PSOSampler(BaseSampler):
         self._pbest_f = np.array([float(f) for f in state["personal_best_fitness"]])
         self._gbest_x = np.array(state["global_best_position"], dtype=float)
         self._gbest_f = float(state["global_best_fitness"])
+        self._forget_study()
 
     # ------------------------------------------------------------------ internals
 
@@ -285,9 +291,34 @@ class PSOSampler(BaseSampler):
         self._pbest_f = np.full(self._n, math.inf)
         self._gbest_x = self._x[0].copy()
         self._gbest_f = math.inf
+        self._forget_study()
 
-    def _sync(self, study: Study) -> dict[int, FrozenTrial]:
-        """Advance over every finished generation; return the current one's trials by particle."""
+    def _forget_study(self) -> None:
+        """Replay the study at the next ``ask`` (the swarm state may not match what was read)."""
+        self._tracked: tuple[Any, int] | None = None
+        self._members: dict[int, int] = {}
+
+    def _sync(self, study: Study) -> int:
+        """Advance over every finished generation; return how many of the current one's
+        particles have been asked.
+
+        The first call on a study replays it from all its trials. Later calls read trials only
+        once the whole current generation has been asked, so a generation costs O(n_particles)
+        storage reads, not O(trials so far).
+        """
+        if self._tracked is None or self._tracked != (study._storage, study._study_id):
+            current = self._replay(study)
+            self._members = {p: t._trial_id for p, t in current.items()}
+            self._tracked = (study._storage, study._study_id)
+        elif len(self._members) == self._n:
+            trials = [study._storage.get_trial(self._members[p]) for p in range(self._n)]
+            if all(t.state.is_finished() for t in trials):
+                self._advance(study, trials)
+                self._members = {}
+        return len(self._members)
+
+    def _replay(self, study: Study) -> dict[int, FrozenTrial]:
+        """Fold every finished generation of the study's trials into the swarm."""
         by_generation: dict[int, dict[int, FrozenTrial]] = {}
         for t in study.get_trials(deepcopy=False):
             generation = t.system_attrs.get(GENERATION_KEY)

@@ -20,7 +20,7 @@ from optuna.distributions import FloatDistribution
 from optuna.samplers import BaseSampler
 from optuna.storages import BaseStorage, InMemoryStorage, JournalStorage
 from optuna.storages.journal import JournalFileBackend
-from optuna.trial import Trial
+from optuna.trial import Trial, create_trial
 
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
 from cpgquad.search.base import Evaluation, MorphologySearcher
@@ -97,6 +97,32 @@ class OptunaSearcher(MorphologySearcher):
     ) -> None:
         """Finish trials with their rollout fitness; the other measures become user attrs."""
         for trial, evaluation in zip(trials, evaluations, strict=True):
-            for key in ("episode_return", "distance", "energy", "steps", "fell"):
-                trial.set_user_attr(key, getattr(evaluation, key))
+            for key, value in _rollout_attrs(evaluation).items():
+                trial.set_user_attr(key, value)
             study.tell(trial, evaluation.fitness)
+
+    def add_rollouts(
+        self,
+        study: optuna.Study,
+        candidates: Sequence[Morphology],
+        evaluations: Sequence[Evaluation],
+        **user_attrs: object,
+    ) -> None:
+        """Record rollouts proposed outside Optuna (e.g. by bayes_opt) as finished trials."""
+        study.add_trials(
+            [
+                create_trial(
+                    params=candidate.to_dict(),
+                    distributions=self.space,
+                    value=evaluation.fitness,
+                    user_attrs={**_rollout_attrs(evaluation), **user_attrs},
+                )
+                for candidate, evaluation in zip(candidates, evaluations, strict=True)
+            ]
+        )
+
+
+def _rollout_attrs(evaluation: Evaluation) -> dict[str, object]:
+    """The measures of a rollout besides its fitness, as trial user attrs."""
+    keys = ("episode_return", "distance", "energy", "steps", "fell")
+    return {key: getattr(evaluation, key) for key in keys}

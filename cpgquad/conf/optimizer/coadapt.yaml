@@ -6,8 +6,8 @@ defaults:
   - optional /experiment/optimizer@_here_: ${experiment}/coadapt  # experiment-specific sizes
 
 name: coadapt
-particles: 100        # original 700; 100 x 30 measured 42 s per outer iteration on 2 busy cores
-generations: 30       # original 250; 700 x 250 takes hours here (PSOSampler rescans trials per ask)
+particles: 100        # original 700: on trained critics 50 x 20 already finds the value 700 x 250
+generations: 30       # finds (both at a box corner), in 1/40 of the time; benchmarks/coadapt_tradeoff.py
 start_states: 32      # as the original: states per particle, drawn from D_pop each iteration
 w: 0.7298             # inertia: Clerc & Kennedy's constriction constant
 c1: 1.49618           # pull to the particle's best (Clerc & Kennedy)
