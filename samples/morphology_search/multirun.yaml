@@ -2,10 +2,21 @@ hydra:
   run:
     dir: outputs/coopt/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: samples/morphology_search
+    dir: /work/runs/cmp5
     subdir: ${hydra.job.num}
   launcher:
-    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
+    n_jobs: 2
+    backend: null
+    prefer: processes
+    require: null
+    verbose: 0
+    timeout: null
+    pre_dispatch: 2*n_jobs
+    batch_size: auto
+    temp_folder: null
+    max_nbytes: null
+    mmap_mode: r
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -110,17 +121,19 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=samples/morphology_search
+    - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
+    - hydra.sweep.dir=/work/runs/cmp5
     - hydra.mode=MULTIRUN
     task:
-    - experiment=smoke
-    - iterations=4
+    - experiment=quick
     - optimizer=bo,uniform,pso,coadapt
-    - seed=0,1,2
+    - seed=1,2,3,4
+    - evaluation.workers=1
   job:
     name: coopt
     chdir: null
-    override_dirname: experiment=smoke,iterations=4,optimizer=bo,uniform,pso,coadapt,seed=0,1,2
+    override_dirname: evaluation.workers=1,experiment=quick,optimizer=bo,uniform,pso,coadapt,seed=1,2,3,4
     id: ???
     num: ???
     config_name: coopt
@@ -134,7 +147,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/main
+    cwd: /work/runs
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -147,10 +160,10 @@ hydra:
       provider: schema
     output_dir: ???
     choices:
-      experiment: smoke
+      experiment: quick
       logger: none
       optimizer: bo
-      experiment/optimizer@optimizer: smoke/bo
+      experiment/optimizer@optimizer: quick/bo
       agent: dual_sac
       morphology: nominal
       env: cpg
@@ -164,7 +177,7 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: basic
+      hydra/launcher: joblib
       hydra/output: default
   verbose: false
 robot:
@@ -233,9 +246,9 @@ morphology:
 agent:
   name: dual_sac
   learning_rate: 0.0003
-  buffer_size: 1000
-  learning_starts: 8
-  batch_size: 8
+  buffer_size: 100000
+  learning_starts: 200
+  batch_size: 256
   tau: 0.005
   gamma: 0.99
   train_freq: 1
@@ -243,18 +256,18 @@ agent:
   target_update_interval: 1
   ent_coef: auto
   net_arch:
-  - 16
-  - 16
+  - 256
+  - 256
   xi_features: null
   device: cpu
-  pop_buffer_size: 10000
+  pop_buffer_size: 1000000
   ind_pop_fraction: 0.0
 optimizer:
   name: bo
-  random_steps: 3
-  bo_steps: 2
+  random_steps: 10
+  bo_steps: 10
   beta: 6.635776
-  batch_size: 1
+  batch_size: 2
 logger:
   kind: none
   project: cpgquad
@@ -262,7 +275,7 @@ logger:
   group: null
   mode: null
 seed: 0
-iterations: 4
+iterations: 10
 initial_morphologies:
 - - 1.0
   - 1.0
@@ -276,14 +289,32 @@ initial_morphologies:
   - 1.0
   - 1.1
   - 1.0
+- - 1.0
+  - 1.0
+  - 1.1
+  - 1.0
+  - 0.9
+  - 1.0
+- - 0.9
+  - 0.9
+  - 1.0
+  - 1.1
+  - 1.0
+  - 1.1
+- - 1.1
+  - 1.1
+  - 1.0
+  - 0.9
+  - 1.0
+  - 0.9
 training:
-  steps_per_morphology: 24
-  episode_steps: 12
+  steps_per_morphology: 1000
+  episode_steps: 200
   progress_bar: false
 evaluation:
-  horizon: 4
+  horizon: 100
   discount: 0.99
-  workers: 0
-  gait_steps: 2
+  workers: 1
+  gait_steps: 20
 torch_threads: 1
 resume: null

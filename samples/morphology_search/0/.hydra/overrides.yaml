@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
+- experiment=quick
 - optimizer=bo
-- seed=0
+- seed=1
+- evaluation.workers=1

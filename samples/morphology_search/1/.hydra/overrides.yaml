@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
+- experiment=quick
 - optimizer=bo
-- seed=1
+- seed=2
+- evaluation.workers=1

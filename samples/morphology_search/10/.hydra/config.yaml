@@ -64,9 +64,9 @@ morphology:
 agent:
   name: dual_sac
   learning_rate: 0.0003
-  buffer_size: 1000
-  learning_starts: 8
-  batch_size: 8
+  buffer_size: 100000
+  learning_starts: 200
+  batch_size: 256
   tau: 0.005
   gamma: 0.99
   train_freq: 1
@@ -74,17 +74,16 @@ agent:
   target_update_interval: 1
   ent_coef: auto
   net_arch:
-  - 16
-  - 16
+  - 256
+  - 256
   xi_features: null
   device: cpu
-  pop_buffer_size: 10000
+  pop_buffer_size: 1000000
   ind_pop_fraction: 0.0
 optimizer:
-  name: coadapt
+  name: pso
   particles: 10
-  generations: 4
-  start_states: 8
+  generations: 2
   w: 0.7298
   c1: 1.49618
   c2: 1.49618
@@ -95,8 +94,8 @@ logger:
   entity: null
   group: null
   mode: null
-seed: 1
-iterations: 4
+seed: 3
+iterations: 10
 initial_morphologies:
 - - 1.0
   - 1.0
@@ -110,14 +109,32 @@ initial_morphologies:
   - 1.0
   - 1.1
   - 1.0
+- - 1.0
+  - 1.0
+  - 1.1
+  - 1.0
+  - 0.9
+  - 1.0
+- - 0.9
+  - 0.9
+  - 1.0
+  - 1.1
+  - 1.0
+  - 1.1
+- - 1.1
+  - 1.1
+  - 1.0
+  - 0.9
+  - 1.0
+  - 0.9
 training:
-  steps_per_morphology: 24
-  episode_steps: 12
+  steps_per_morphology: 1000
+  episode_steps: 200
   progress_bar: false
 evaluation:
-  horizon: 4
+  horizon: 100
   discount: 0.99
-  workers: 0
-  gait_steps: 2
+  workers: 1
+  gait_steps: 20
 torch_threads: 1
 resume: null

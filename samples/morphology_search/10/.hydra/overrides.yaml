@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=coadapt
-- seed=1
+- experiment=quick
+- optimizer=pso
+- seed=3
+- evaluation.workers=1

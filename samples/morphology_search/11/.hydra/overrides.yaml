@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=coadapt
-- seed=2
+- experiment=quick
+- optimizer=pso
+- seed=4
+- evaluation.workers=1

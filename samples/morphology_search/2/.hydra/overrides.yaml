@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
+- experiment=quick
 - optimizer=bo
-- seed=2
+- seed=3
+- evaluation.workers=1

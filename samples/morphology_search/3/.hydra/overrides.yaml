@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=uniform
-- seed=0
+- experiment=quick
+- optimizer=bo
+- seed=4
+- evaluation.workers=1

@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
+- experiment=quick
 - optimizer=uniform
 - seed=1
+- evaluation.workers=1

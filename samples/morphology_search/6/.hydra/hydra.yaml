@@ -2,10 +2,21 @@ hydra:
   run:
     dir: outputs/coopt/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: samples/morphology_search
+    dir: /work/runs/cmp5
     subdir: ${hydra.job.num}
   launcher:
-    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
+    n_jobs: 2
+    backend: null
+    prefer: processes
+    require: null
+    verbose: 0
+    timeout: null
+    pre_dispatch: 2*n_jobs
+    batch_size: auto
+    temp_folder: null
+    max_nbytes: null
+    mmap_mode: r
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -110,18 +121,20 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=samples/morphology_search
+    - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
+    - hydra.sweep.dir=/work/runs/cmp5
     - hydra.mode=MULTIRUN
     task:
-    - experiment=smoke
-    - iterations=4
-    - optimizer=pso
-    - seed=0
+    - experiment=quick
+    - optimizer=uniform
+    - seed=3
+    - evaluation.workers=1
   job:
     name: coopt
     chdir: null
-    override_dirname: experiment=smoke,iterations=4,optimizer=pso,seed=0
-    id: '6'
+    override_dirname: evaluation.workers=1,experiment=quick,optimizer=uniform,seed=3
+    id: coopt_6
     num: 6
     config_name: coopt
     env_set: {}
@@ -134,7 +147,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/main
+    cwd: /work/runs
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -145,12 +158,12 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/main/samples/morphology_search/6
+    output_dir: /work/runs/cmp5/6
     choices:
-      experiment: smoke
+      experiment: quick
       logger: none
-      optimizer: pso
-      experiment/optimizer@optimizer: smoke/pso
+      optimizer: uniform
+      experiment/optimizer@optimizer: quick/uniform
       agent: dual_sac
       morphology: nominal
       env: cpg
@@ -164,6 +177,6 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: basic
+      hydra/launcher: joblib
       hydra/output: default
   verbose: false

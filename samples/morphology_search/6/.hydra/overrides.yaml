@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=pso
-- seed=0
+- experiment=quick
+- optimizer=uniform
+- seed=3
+- evaluation.workers=1

@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=pso
-- seed=1
+- experiment=quick
+- optimizer=uniform
+- seed=4
+- evaluation.workers=1

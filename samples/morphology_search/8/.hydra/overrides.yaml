@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
+- experiment=quick
 - optimizer=pso
-- seed=2
+- seed=1
+- evaluation.workers=1

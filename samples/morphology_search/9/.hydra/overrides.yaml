@@ -1,4 +1,4 @@
-- experiment=smoke
-- iterations=4
-- optimizer=coadapt
-- seed=0
+- experiment=quick
+- optimizer=pso
+- seed=2
+- evaluation.workers=1
