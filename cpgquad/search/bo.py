@@ -68,9 +68,8 @@ class BayesianSearcher(OptunaSearcher):
         optimizer = BayesianOptimization(
             f=None,
             pbounds=self.bounds.as_dict(),
-            acquisition_function=acquisition.UpperConfidenceBound(
-                kappa=math.sqrt(self.beta), random_state=random_state
-            ),
+            # bayes_opt draws the acquisition's random numbers from the optimizer's random_state
+            acquisition_function=acquisition.UpperConfidenceBound(kappa=math.sqrt(self.beta)),
             random_state=random_state,
             verbose=0,
             allow_duplicate_points=True,
