@@ -71,6 +71,13 @@ def tables(folder: Path) -> tuple[list[str], str, str]:
     return rows, (folder / "candidates.csv").read_text(), (folder / "gait.json").read_text()
 
 
+def csv_rows(path: Path) -> list[dict[str, str]]:
+    """A run table's rows, as text by column name."""
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    return [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+
+
 def studies(folder: Path) -> dict[str, list[tuple]]:
     storage = JournalStorage(JournalFileBackend(str(folder / "optuna.journal")))
     return {
@@ -160,9 +167,7 @@ def test_optuna_dashboard_opens_every_optimizers_journal(uninterrupted, optimize
 def test_bo_journal_holds_every_evaluated_candidate(uninterrupted):
     folder = uninterrupted["bo"][0]
     recorded = studies(folder)
-    lines = (folder / "candidates.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    candidates = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    candidates = csv_rows(folder / "candidates.csv")
     for name in SEARCHED:
         rows = [c for c in candidates if int(c["iteration"]) == int(name.split("-")[1])]
         trials = recorded[name]
@@ -178,9 +183,7 @@ def test_bo_journal_holds_every_evaluated_candidate(uninterrupted):
 def test_pso_run_evaluates_whole_generations_and_moves_to_the_best(uninterrupted):
     folder = uninterrupted["pso"][0]
     recorded = studies(folder)
-    lines = (folder / "iterations.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    rows = csv_rows(folder / "iterations.csv")
     assert [r["candidates"] for r in rows] == ["0", "6", "6", "0"]  # 3 particles x 2 generations
     for name, row in zip(SEARCHED, rows[2:], strict=True):
         trials = recorded[name]
@@ -192,9 +195,7 @@ def test_pso_run_evaluates_whole_generations_and_moves_to_the_best(uninterrupted
 def test_uniform_run_trains_on_its_draws_without_candidates(uninterrupted):
     folder = uninterrupted["uniform"][0]
     recorded = studies(folder)
-    lines = (folder / "iterations.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    rows = csv_rows(folder / "iterations.csv")
     assert [r["candidates"] for r in rows] == ["0"] * 4
     assert (folder / "candidates.csv").read_text().count("\n") == 1  # the header only
     for name, row in zip(SEARCHED, rows[2:], strict=True):

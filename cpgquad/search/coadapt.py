@@ -36,8 +36,7 @@ from cpgquad.checks import require_whole
 from cpgquad.envs.quadruped import OBS_ENV_DIM
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
 from cpgquad.search.pso import GENERATION_KEY, PARTICLE_KEY
-from cpgquad.search.pso_search import Swarm
-from cpgquad.search.study import OptunaSearcher
+from cpgquad.search.pso_search import SwarmSearcher
 
 
 def draw_start_states(buffer: ReplayBuffer, count: int, rng: np.random.Generator) -> np.ndarray:
@@ -70,8 +69,12 @@ class QSurrogate:
         return q.view(count, states).mean(dim=1).cpu().numpy().astype(np.float64)
 
 
-class CoadaptSearcher(OptunaSearcher):
-    """PSO on the learned surrogate; xi_new is the swarm's best particle."""
+class CoadaptSearcher(SwarmSearcher):
+    """PSO on the learned surrogate; xi_new is the swarm's best particle.
+
+    ``constants`` are the swarm's update constants (``w``, ``c1``, ``c2``, ``velocity_clamp``)
+    of :class:`~cpgquad.search.pso_search.SwarmSearcher`.
+    """
 
     name = "coadapt"
 
@@ -82,13 +85,9 @@ class CoadaptSearcher(OptunaSearcher):
         particles: int = 100,
         generations: int = 30,
         start_states: int = 32,
-        w: float = 0.7298,
-        c1: float = 1.49618,
-        c2: float = 1.49618,
-        velocity_clamp: float = 0.5,
+        **constants: float,
     ) -> None:
-        super().__init__(bounds, seed)
-        self.swarm = Swarm(particles, generations, w, c1, c2, velocity_clamp)
+        super().__init__(bounds, seed, particles, generations, **constants)
         require_whole("optimizer.start_states", start_states)
         self.start_states = start_states
 

@@ -60,6 +60,9 @@ from optuna.trial import FrozenTrial, TrialState
 
 GENERATION_KEY = "pso:generation"
 PARTICLE_KEY = "pso:particle"
+INERTIA = 0.7298  # w, Clerc & Kennedy's constriction constants (see the module docstring)
+ACCELERATION = 1.49618  # c1 = c2
+VELOCITY_CLAMP = 0.5  # vmax as a fraction of each parameter's range
 _STATE_VERSION = 1
 
 
@@ -96,10 +99,10 @@ class PSOSampler(BaseSampler):
         search_space: Mapping[str, BaseDistribution],
         *,
         n_particles: int = 30,
-        w: float = 0.7298,
-        c1: float = 1.49618,
-        c2: float = 1.49618,
-        velocity_clamp: float = 0.5,
+        w: float = INERTIA,
+        c1: float = ACCELERATION,
+        c2: float = ACCELERATION,
+        velocity_clamp: float = VELOCITY_CLAMP,
         seed: int | None = None,
     ) -> None:
         if not search_space:

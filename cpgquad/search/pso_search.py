@@ -19,7 +19,7 @@ from optuna.trial import Trial
 from cpgquad.checks import require_whole
 from cpgquad.morphology import Morphology, MorphologyBounds
 from cpgquad.search.base import Evaluation
-from cpgquad.search.pso import PSOSampler
+from cpgquad.search.pso import ACCELERATION, INERTIA, VELOCITY_CLAMP, PSOSampler
 from cpgquad.search.study import OptunaSearcher
 
 
@@ -58,10 +58,8 @@ class Swarm:
         )
 
 
-class PSOSearcher(OptunaSearcher):
-    """Global-best PSO over xi; ``particles`` rollouts per ``ask``, ``generations`` asks."""
-
-    name = "pso"
+class SwarmSearcher(OptunaSearcher):
+    """An Optuna searcher that runs a fresh PSO swarm (:attr:`swarm`) every outer iteration."""
 
     def __init__(
         self,
@@ -69,13 +67,19 @@ class PSOSearcher(OptunaSearcher):
         seed: int = 0,
         particles: int = 30,
         generations: int = 2,
-        w: float = 0.7298,
-        c1: float = 1.49618,
-        c2: float = 1.49618,
-        velocity_clamp: float = 0.5,
+        w: float = INERTIA,
+        c1: float = ACCELERATION,
+        c2: float = ACCELERATION,
+        velocity_clamp: float = VELOCITY_CLAMP,
     ) -> None:
         super().__init__(bounds, seed)
         self.swarm = Swarm(particles, generations, w, c1, c2, velocity_clamp)
+
+
+class PSOSearcher(SwarmSearcher):
+    """Global-best PSO over xi; ``particles`` rollouts per ``ask``, ``generations`` asks."""
+
+    name = "pso"
 
     def _begin(self, agent: Any) -> None:
         self.study = self.create_study(self.swarm.sampler(self.space, self.sampler_seed()))

@@ -13,6 +13,7 @@ from cpgquad.morphology import MorphologyBounds
 from cpgquad.search.base import MorphologySearcher
 from cpgquad.search.bo import BayesianSearcher
 from cpgquad.search.coadapt import CoadaptSearcher
+from cpgquad.search.pso import ACCELERATION, INERTIA, VELOCITY_CLAMP
 from cpgquad.search.pso_search import PSOSearcher
 from cpgquad.search.uniform import UniformSearcher
 
@@ -42,24 +43,20 @@ class PSOConfig:
     name: str = "pso"
     particles: int = 30
     generations: int = 2
-    w: float = 0.7298  # Clerc & Kennedy's constriction constants
-    c1: float = 1.49618
-    c2: float = 1.49618
-    velocity_clamp: float = 0.5  # vmax = half of each factor's range
+    w: float = INERTIA  # Clerc & Kennedy's constriction constants
+    c1: float = ACCELERATION
+    c2: float = ACCELERATION
+    velocity_clamp: float = VELOCITY_CLAMP  # vmax = half of each factor's range
 
 
 @dataclass
-class CoadaptConfig:
+class CoadaptConfig(PSOConfig):
     """PSO on the population critic (Luck et al.); see cpgquad/conf/optimizer/coadapt.yaml."""
 
     name: str = "coadapt"
     particles: int = 100
     generations: int = 30
     start_states: int = 32
-    w: float = 0.7298
-    c1: float = 1.49618
-    c2: float = 1.49618
-    velocity_clamp: float = 0.5
 
 
 SEARCHERS: dict[str, tuple[type, type[MorphologySearcher]]] = {
