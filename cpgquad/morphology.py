@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from cpgquad.errors import ConfigError
+from cpgquad.errors import ConfigError, require_whole
 
 MORPHOLOGY_FIELDS: tuple[str, ...] = (
     "body_width",
@@ -184,13 +184,25 @@ class Morphology:
         return {n: float(getattr(self, n)) for n in MORPHOLOGY_FIELDS}
 
 
+SERVO_MODELS = ("hobby", "ideal")
+"""The values of ``RobotSpec.servo``: an MG90S on the firmware, or the paper's ideal motor."""
+SERVO_FRAME_PERIOD_US = 20_000
+"""50 Hz: the pulse frame analogue hobby servos such as the MG90S expect."""
+
+
 @dataclass(frozen=True)
 class RobotSpec:
-    """The nominal robot (ξ = 1) in SI units, and the limits of its MG90S servos.
+    """The nominal robot (ξ = 1) in SI units, and its four MG90S servos.
 
     Defaults describe a ~130 g robot like the paper's (§III-B): a 110 x 70 x 35 mm body whose
     density is set so body plus board, servos and batteries weigh ~110 g, and four 3D-printed
     PLA legs of 50 mm x 5 mm radius. ``conf/robot/mg90s_pla.yaml`` gives the reasons per value.
+
+    The servo: ``servo`` is the model (:data:`SERVO_MODELS`, see :mod:`cpgquad.envs.servo`),
+    ``servo_max_torque`` its stall torque (N m), ``servo_max_velocity`` its no-load speed
+    (rad/s), ``servo_lag`` the time constant (s) of its position loop, ``servo_deadband`` the
+    error (rad) it ignores, ``servo_frame_period_us`` the period of the firmware's pulses, the
+    one number both the simulator and the exported sketch use.
     """
 
     body_length: float = 0.110
@@ -201,15 +213,28 @@ class RobotSpec:
     leg_radius: float = 0.005
     leg_density: float = 1240.0
     edge_offset: float = 0.010
-    servo_max_torque: float = 0.20
+    servo: str = "hobby"
+    servo_max_torque: float = 0.176
     servo_max_velocity: float = 10.47
+    servo_lag: float = 0.01
+    servo_deadband: float = 0.0079
+    servo_frame_period_us: int = SERVO_FRAME_PERIOD_US
     joint_lower: float = -math.pi / 2
     joint_upper: float = math.pi / 2
 
     def __post_init__(self) -> None:
+        if self.servo not in SERVO_MODELS:
+            raise ConfigError(
+                f"RobotSpec: servo = {self.servo!r}; allowed: {', '.join(SERVO_MODELS)}"
+            )
+        require_whole("RobotSpec: servo_frame_period_us", self.servo_frame_period_us)
         for f in fields(self):
+            if f.name in ("servo", "servo_frame_period_us"):
+                continue
             value = _check_finite("RobotSpec", f.name, getattr(self, f.name))
-            if f.name not in ("joint_lower", "joint_upper") and value <= 0:
+            if f.name == "servo_deadband" and value < 0:
+                raise ConfigError(f"RobotSpec: servo_deadband = {value!r} must be >= 0")
+            if f.name not in ("joint_lower", "joint_upper", "servo_deadband") and value <= 0:
                 raise ConfigError(
                     f"RobotSpec: {f.name} = {value!r} must be > 0 (a physical size or limit)"
                 )

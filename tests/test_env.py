@@ -80,13 +80,16 @@ def test_cpg_step_is_the_mean_of_its_mini_steps():
     for _ in range(3):
         obs, reward, terminated, _, info = wrapped.step(phases)
         rows, rewards, targets = [], [], []
-        for _ in range(24):
+        for sent in info["joint_targets"]:
             target = twin_cpg.step(phases)
-            o, r, _, _, _ = twin.step(target)
+            # the twin gets the very targets the wrapper sent (the CPG's one-step and one-cycle
+            # updates differ by 1e-16, which contacts amplify), and the mini-step API gives the
+            # float64 values step() would round to float32 per row
+            o, terms, _ = twin.advance(twin.clip_targets(sent).tolist())
             rows.append(o)
-            rewards.append(r)
+            rewards.append(terms[0] + terms[1] + terms[2])
             targets.append(target)
-        expected = np.mean(rows, axis=0)
+        expected = np.mean(rows, axis=0).astype(np.float32)
         expected[36:40] = phases  # the previous action of the CPG env is the previous phases
         np.testing.assert_allclose(obs, expected, rtol=1e-5, atol=1e-6)
         assert reward == pytest.approx(np.mean(rewards), rel=1e-9, abs=1e-12)

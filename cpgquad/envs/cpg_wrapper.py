@@ -52,8 +52,8 @@ class CPGActionWrapper(
 
     ``info`` holds ``joint_targets`` (shape (n, 4): the targets of the n mini-steps run, n = N
     unless the robot fell mid-cycle), ``mini_steps`` (n), ``x_position`` and ``distance`` after
-    the last mini-step, ``energy`` and ``mechanical_energy`` summed over the cycle, and the
-    reward terms averaged like the reward.
+    the last mini-step, ``energy`` and ``mechanical_energy`` summed over the cycle,
+    ``cost_of_transport`` since the reset, and the reward terms averaged like the reward.
 
     ``env`` is a :class:`QuadrupedEnv`, possibly inside :class:`MiniStepWrapper` s.
     :attr:`mini_step_hook`, if set, is called after every mini-step (e.g. to read the foot
@@ -120,6 +120,7 @@ class CPGActionWrapper(
         info.update(
             x_position=self.env.get_wrapper_attr("x_position"),
             distance=self.env.get_wrapper_attr("distance"),
+            cost_of_transport=self.env.get_wrapper_attr("cost_of_transport"),
             joint_targets=targets[:n],
             mini_steps=n,
         )

@@ -1,13 +1,15 @@
-"""PyBullet simulation of the four-servo quadruped with joint-target actions (one physics step)."""
+"""PyBullet simulation of the four-servo quadruped with joint-target actions (one mini-step)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 import pybullet as pb
 
+from cpgquad.envs.servo import ServoBank
 from cpgquad.envs.sim_params import SimParams
 from cpgquad.errors import ConfigError
 from cpgquad.morphology import LEG_NAMES, Morphology, MorphologyBounds, RobotSpec
@@ -18,6 +20,8 @@ MiniStep = tuple[tuple[float, ...], tuple[float, ...], bool]
 """What :meth:`QuadrupedEnv.advance` returns: observation values, step terms, fallen."""
 STEP_TERMS = ("reward_forward", "reward_energy", "reward_alive", "energy", "mechanical_energy")
 """The per-step terms :meth:`QuadrupedEnv.advance` returns, in order; also ``info`` keys."""
+_UNIT_GAINS = [1.0] * 4
+"""Velocity gain 1: PyBullet's velocity motor then drives exactly to the target speed."""
 
 
 def check_action(action: Any, name: str) -> np.ndarray:
@@ -37,11 +41,12 @@ def check_action(action: Any, name: str) -> np.ndarray:
 
 
 class QuadrupedEnv(gym.Env):
-    """The robot on a flat floor; one ``step`` is one physics step of ``sim.dt`` seconds.
+    """The robot on a flat floor; one ``step`` is one mini-step of ``sim.dt`` seconds.
 
     Action: the 4 joint targets in rad (FL, FR, HL, HR; positive swings the foot forward),
-    clipped to the servo range. The servos are PyBullet position motors limited to the MG90S
-    torque and speed of :class:`RobotSpec`.
+    clipped to the servo range. A mini-step is ``sim.substeps`` PyBullet steps; the servos
+    (:mod:`cpgquad.envs.servo`, ``robot.servo``) turn the targets into motor commands at each.
+    The configured friction is the effective foot-floor coefficient (the floor gets 1.0).
 
     Observation (46 float32, :data:`cpgquad.observation.OBSERVATION`, also published as
     ``observation_structure``): e_t = base position (3), roll/pitch/yaw (3), base linear
@@ -50,7 +55,10 @@ class QuadrupedEnv(gym.Env):
     previous action (4); then the morphology's 6 scale factors xi.
 
     Reward per step (§V-A): (x_{n+1} - x_n) / alpha1 - alpha2 |theta|^2 + r_alive, with theta
-    the commanded joint targets; ``info`` reports the three terms separately.
+    the commanded joint targets; ``info`` reports the three terms separately, the paper's
+    energy |theta|^2, the motors' mechanical energy sum |tau qd| dt over the physics steps
+    (``mechanical_energy``, J) and the cost of transport since the reset (``cost_of_transport``:
+    mechanical energy / (m g |distance|), inf before the robot has moved).
 
     The body can change at reset: ``reset(options={"morphology": m})``. The robot is then
     removed and the new URDF loaded in the same PyBullet client.
@@ -87,12 +95,26 @@ class QuadrupedEnv(gym.Env):
         self.observation_structure = OBSERVATION.structure
 
         self._client = pb.connect(pb.DIRECT)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.sim.dt, physicsClientId=self._client)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.sim.physics_dt,
+            numSolverIterations=self.sim.solver_iterations,
+            contactERP=self.sim.contact_erp,
+            globalCFM=self.sim.global_cfm,
+            physicsClientId=self._client,
+        )
         pb.setGravity(0, 0, self.sim.gravity, physicsClientId=self._client)
         self._plane = self._load_plane()
         self._robot_id: int | None = None
         self._loaded_morphology: Morphology | None = None
         self._joints = list(range(len(LEG_NAMES)))
+        self._servos = ServoBank(
+            self.robot,
+            self.sim.dt,
+            self.sim.physics_dt,
+            self.sim.position_gain,
+            self.sim.velocity_gain,
+        )
+        self.mass = 0.0
         self._xi = self.morphology.to_array()
         self._reset_state()
 
@@ -100,8 +122,17 @@ class QuadrupedEnv(gym.Env):
     def _load_plane(self) -> int:
         shape = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=self._client)
         plane = pb.createMultiBody(0, shape, physicsClientId=self._client)
+        # Bullet combines friction and restitution as the product of the two bodies' values,
+        # and rolling/spinning friction as rolling_a * friction_b + rolling_b * friction_a: with
+        # these floor values the robot's own coefficients are the effective ones.
         pb.changeDynamics(
-            plane, -1, lateralFriction=self.sim.lateral_friction, physicsClientId=self._client
+            plane,
+            -1,
+            lateralFriction=1.0,
+            spinningFriction=0.0,
+            rollingFriction=0.0,
+            restitution=1.0,
+            physicsClientId=self._client,
         )
         return plane
 
@@ -114,17 +145,30 @@ class QuadrupedEnv(gym.Env):
             flags=pb.URDF_USE_INERTIA_FROM_FILE,
             physicsClientId=self._client,
         )
+        sim = self.sim
         for link in (-1, *self._joints):
+            # one call per link with only these keys: PyBullet silently skips the whole call on
+            # a link given a body-wide key (damping, collision margin)
             pb.changeDynamics(
                 self._robot_id,
                 link,
-                lateralFriction=self.sim.lateral_friction,
+                lateralFriction=sim.lateral_friction,
+                spinningFriction=sim.spinning_friction,
+                rollingFriction=sim.rolling_friction,
+                restitution=sim.restitution,
                 physicsClientId=self._client,
             )
-        for joint in self._joints:  # switch off PyBullet's default velocity motors
-            pb.setJointMotorControl2(
-                self._robot_id, joint, pb.VELOCITY_CONTROL, force=0, physicsClientId=self._client
-            )
+        pb.changeDynamics(
+            self._robot_id,
+            -1,
+            linearDamping=sim.linear_damping,
+            angularDamping=sim.angular_damping,
+            physicsClientId=self._client,
+        )
+        self.mass = sum(
+            pb.getDynamicsInfo(self._robot_id, link, physicsClientId=self._client)[0]
+            for link in (-1, *self._joints)
+        )
         self._loaded_morphology = self.morphology
         legs = max(
             self.robot.leg_length * self.morphology.front_leg_length,
@@ -133,12 +177,15 @@ class QuadrupedEnv(gym.Env):
         self._spawn_height = self.robot.body_height / 2 + legs + self.sim.spawn_clearance
 
     def _reset_state(self) -> None:
-        zeros = [0.0] * 4
+        zeros = (0.0,) * 4
         self._q_history = [zeros, zeros]
         self._qd_history = [zeros, zeros]
+        self._q, self._qd = zeros, zeros
         self._previous_action = zeros
         self._x = 0.0
         self._x_start = 0.0
+        self._work = 0.0
+        self._servos.reset()
 
     # ------------------------------------------------------------------ API
     @property
@@ -196,42 +243,54 @@ class QuadrupedEnv(gym.Env):
         for joint in self._joints:
             pb.resetJointState(body, joint, 0.0, 0.0, physicsClientId=c)
         self._reset_state()
-        targets = [0.0] * 4
+        zeros = [0.0] * 4
         for _ in range(self.sim.settle_steps):
-            self._command(targets)
-            pb.stepSimulation(physicsClientId=c)
-        values, _, _ = self._read_state()
+            self._physics(zeros)
+        values, _ = self._read_state()
         self._x_start = self._x
-        return np.array(values, dtype=np.float32), {"x_position": self._x, "distance": 0.0}
+        self._work = 0.0
+        return np.array(values, dtype=np.float32), self._info_at_reset()
 
-    def _command(self, targets) -> None:
-        c, body, robot, sim = self._client, self._robot_id, self.robot, self.sim
-        for joint, target in zip(self._joints, targets, strict=True):
-            pb.setJointMotorControl2(
+    def _info_at_reset(self) -> dict[str, float]:
+        return {"x_position": self._x, "distance": 0.0, "cost_of_transport": math.inf}
+
+    def _physics(self, targets: list[float]) -> float:
+        """The ``substeps`` physics steps of one mini-step; returns the motors' work |tau qd| dt.
+
+        Each step: the servos' command from the joint state after the previous step, one
+        ``setJointMotorControlArray``, one ``stepSimulation``, one ``getJointStates``.
+        """
+        c, body, joints, servos = self._client, self._robot_id, self._joints, self._servos
+        power = 0.0
+        for _ in range(self.sim.substeps):
+            speeds, torques = servos.command(targets, self._q, self._qd)
+            pb.setJointMotorControlArray(
                 body,
-                joint,
-                pb.POSITION_CONTROL,
-                targetPosition=target,
-                force=robot.servo_max_torque,
-                maxVelocity=robot.servo_max_velocity,
-                positionGain=sim.position_gain,
-                velocityGain=sim.velocity_gain,
+                joints,
+                pb.VELOCITY_CONTROL,
+                targetVelocities=speeds,
+                forces=torques,
+                velocityGains=_UNIT_GAINS,
                 physicsClientId=c,
             )
+            pb.stepSimulation(physicsClientId=c)
+            q, qd, _, tau = zip(*pb.getJointStates(body, joints, physicsClientId=c), strict=True)
+            self._q, self._qd = q, qd
+            power += abs(tau[0] * qd[0]) + abs(tau[1] * qd[1]) + abs(tau[2] * qd[2])
+            power += abs(tau[3] * qd[3])
+        return power * self.sim.physics_dt
 
-    def _read_state(self) -> tuple[tuple[float, ...], float, bool]:
-        """Read the robot once; return the 46 observation values, mechanical power, fallen.
+    def _read_state(self) -> tuple[tuple[float, ...], bool]:
+        """Read the robot once; return the 46 observation values and whether it has fallen.
 
-        The values are in the order of :data:`~cpgquad.observation.OBSERVATION`.
+        The values are in the order of :data:`~cpgquad.observation.OBSERVATION`; the joint
+        state is the one the last physics step read.
         """
         c, body = self._client, self._robot_id
         position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=c)
         linear, angular = pb.getBaseVelocity(body, physicsClientId=c)
         roll, pitch, yaw = pb.getEulerFromQuaternion(orientation, physicsClientId=c)
-        joint_states = pb.getJointStates(body, self._joints, physicsClientId=c)
-        q, qd, _, torque = zip(*joint_states, strict=True)
-        power = abs(torque[0] * qd[0]) + abs(torque[1] * qd[1]) + abs(torque[2] * qd[2])
-        power += abs(torque[3] * qd[3])
+        q, qd = self._q, self._qd
         q1, q2 = self._q_history
         qd1, qd2 = self._qd_history
         values = (
@@ -257,7 +316,15 @@ class QuadrupedEnv(gym.Env):
         fallen = (
             abs(roll) > sim.max_tilt or abs(pitch) > sim.max_tilt or position[2] < sim.min_height
         )
-        return values, power, fallen
+        return values, fallen
+
+    @property
+    def cost_of_transport(self) -> float:
+        """Mechanical energy since the reset over (weight x |distance|); inf before any travel."""
+        travelled = abs(self.distance)
+        if travelled == 0.0:
+            return math.inf
+        return self._work / (self.mass * abs(self.sim.gravity) * travelled)
 
     def clip_targets(self, targets: np.ndarray) -> np.ndarray:
         """Joint targets limited to the servo range of :class:`RobotSpec`."""
@@ -274,10 +341,10 @@ class QuadrupedEnv(gym.Env):
         has fallen.
         """
         x_before = self._x
-        self._command(targets)
-        pb.stepSimulation(physicsClientId=self._client)
+        work = self._physics(targets)
+        self._work += work
         self._previous_action = targets
-        values, power, fallen = self._read_state()
+        values, fallen = self._read_state()
         sim = self.sim
         energy = targets[0] ** 2 + targets[1] ** 2 + targets[2] ** 2 + targets[3] ** 2
         terms = (
@@ -285,7 +352,7 @@ class QuadrupedEnv(gym.Env):
             -sim.alpha2 * energy,
             0.0 if fallen else sim.alive_bonus,
             energy,
-            power * sim.dt,
+            work,
         )
         return values, terms, fallen
 
@@ -293,7 +360,12 @@ class QuadrupedEnv(gym.Env):
         targets = self.clip_targets(check_action(action, "Quadruped-v0"))
         values, terms, fallen = self.advance(targets.tolist())
         info = dict(zip(STEP_TERMS, terms, strict=True))
-        info.update(x_position=self.x_position, distance=self.distance, joint_targets=targets)
+        info.update(
+            x_position=self.x_position,
+            distance=self.distance,
+            cost_of_transport=self.cost_of_transport,
+            joint_targets=targets,
+        )
         return (
             np.array(values, dtype=np.float32),
             terms[0] + terms[1] + terms[2],

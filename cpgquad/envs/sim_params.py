@@ -1,4 +1,4 @@
-"""Parameters of the simulated task: physics, servo model, reward and termination."""
+"""Parameters of the simulated task: physics, contacts, the ideal servo's gains, reward, falls."""
 
 from __future__ import annotations
 
@@ -13,23 +13,46 @@ class SimParams:
     """Everything about the simulation that is not the robot's body or the CPG.
 
     Attributes:
-        dt: physics step T in s (PyBullet's default 1/240; the CPG runs once per step, eq 23).
+        dt: the mini-step T in s: the CPG updates once per mini-step (eq 23), one RL step of the
+            CPG env is N = 1/(f T) of them, one step of the vanilla env is one.
+        substeps: physics steps per mini-step; PyBullet steps ``dt / substeps`` seconds.
+        solver_iterations: PyBullet's constraint-solver iterations per physics step.
         gravity: gravitational acceleration along z in m/s^2.
-        lateral_friction: Coulomb friction of the feet and the floor (PLA on a hard floor).
-        position_gain: PyBullet position-control gain of the servo model (stiff hobby servo).
-        velocity_gain: PyBullet velocity gain of the servo model.
+        lateral_friction: the effective Coulomb coefficient between a foot (or the body) and
+            the floor. Bullet multiplies the two bodies' coefficients, so the floor gets 1.0
+            and the robot this value.
+        spinning_friction: effective torsional friction (m) of a contact about its normal.
+        rolling_friction: effective rolling resistance (m) of a contact.
+        restitution: bounce of robot-floor impacts (Bullet multiplies both bodies' values:
+            the floor gets 1.0, the robot this value).
+        contact_erp: fraction of a contact's penetration the solver removes per physics step.
+        global_cfm: constraint force mixing (softness) of every contact and joint; 0 is rigid.
+        linear_damping: PyBullet's velocity damping of every robot link (its default is 0.04).
+        angular_damping: likewise for angular velocity.
+        position_gain: gain of the ideal servo (``robot.servo=ideal``): PyBullet's position
+            motor, target speed ``position_gain / dt`` times the angle error.
+        velocity_gain: PyBullet's velocity gain of the ideal servo.
         alpha1: forward-reward divisor of §V-A, in m; 1e-3 makes the term "mm per mini-step".
         alpha2: weight of the joint-angle cost alpha2 |theta|^2 of §V-A.
         alive_bonus: r_alive of §V-A, paid every mini-step the robot has not fallen.
         max_tilt: |roll| or |pitch| in rad beyond which the robot has fallen.
         min_height: base height in m below which the robot has fallen (lying on its belly).
-        settle_steps: physics steps at reset with the joints held at 0, to start at rest.
+        settle_steps: mini-steps at reset with the joints held at 0, to start at rest.
         spawn_clearance: gap in m between the longest leg and the floor when spawned.
     """
 
     dt: float = 1.0 / 240.0
+    substeps: int = 5
+    solver_iterations: int = 50
     gravity: float = -9.81
-    lateral_friction: float = 0.8
+    lateral_friction: float = 0.5
+    spinning_friction: float = 0.0
+    rolling_friction: float = 0.0
+    restitution: float = 0.0
+    contact_erp: float = 0.2
+    global_cfm: float = 0.0
+    linear_damping: float = 0.0
+    angular_damping: float = 0.0
     position_gain: float = 0.3
     velocity_gain: float = 1.0
     alpha1: float = 1e-3
@@ -42,7 +65,10 @@ class SimParams:
 
     def __post_init__(self) -> None:
         positive = {"dt", "lateral_friction", "position_gain", "alpha1", "max_tilt"}
+        positive |= {"substeps", "solver_iterations", "contact_erp"}
         non_negative = {"velocity_gain", "alpha2", "settle_steps", "spawn_clearance", "min_height"}
+        non_negative |= {"spinning_friction", "rolling_friction", "restitution", "global_cfm"}
+        non_negative |= {"linear_damping", "angular_damping"}
         for f in fields(self):
             value = getattr(self, f.name)
             if (
@@ -55,7 +81,18 @@ class SimParams:
                 raise ConfigError(f"SimParams: {f.name} = {value!r} must be > 0")
             if f.name in non_negative and value < 0:
                 raise ConfigError(f"SimParams: {f.name} = {value!r} must be >= 0")
-        if not isinstance(self.settle_steps, int):
+        for name in ("settle_steps", "substeps", "solver_iterations"):
+            if not isinstance(getattr(self, name), int):
+                raise ConfigError(
+                    f"SimParams: {name} = {getattr(self, name)!r} must be a whole number"
+                )
+        if self.contact_erp > 1 or self.restitution > 1:
             raise ConfigError(
-                f"SimParams: settle_steps = {self.settle_steps!r} must be a whole number"
+                f"SimParams: contact_erp = {self.contact_erp!r} and restitution = "
+                f"{self.restitution!r} must be at most 1"
             )
+
+    @property
+    def physics_dt(self) -> float:
+        """The physics step PyBullet takes, s: ``dt / substeps``."""
+        return self.dt / self.substeps

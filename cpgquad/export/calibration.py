@@ -65,7 +65,6 @@ class HardwareCalibration:
 
     legs: dict[str, LegCalibration]
     board: BoardSpec = field(default_factory=BoardSpec)
-    frame_period_us: int = 20_000
     centre_pulse_us: float = 1_500.0
     us_per_rad: float = 636.6
     min_pulse_us: float = 500.0
@@ -114,12 +113,19 @@ class HardwareCalibration:
             )
         if not math.isfinite(self.us_per_rad) or self.us_per_rad <= 0:
             raise ExportError(f"hardware.us_per_rad = {self.us_per_rad!r} must be > 0")
-        frame_ticks = self.frame_period_us * self.ticks_per_us
-        if frame_ticks > 0xFFFF or self.frame_period_us < 4 * self.max_pulse_us + 1_000:
+
+    def check_frame_period(self, frame_period_us: int) -> None:
+        """Raise :class:`ExportError` unless four pulses and 1 ms fit the servo frame, and the
+        frame fits Timer1's 16 bits (the period is ``robot.servo_frame_period_us``, which the
+        simulated servos use too)."""
+        if (
+            frame_period_us * self.ticks_per_us > 0xFFFF
+            or frame_period_us < 4 * self.max_pulse_us + 1_000
+        ):
             raise ExportError(
-                f"hardware.frame_period_us = {self.frame_period_us} must leave room for four "
-                f"{self.max_pulse_us} us pulses plus 1 ms, and be at most "
-                f"{0xFFFF / self.ticks_per_us:.0f} us (16-bit Timer1)"
+                f"robot.servo_frame_period_us = {frame_period_us} must leave room for four "
+                f"{self.max_pulse_us} us pulses (hardware.max_pulse_us) plus 1 ms, and be at "
+                f"most {0xFFFF / self.ticks_per_us:.0f} us (16-bit Timer1)"
             )
 
     @classmethod

@@ -88,6 +88,7 @@ def render_sketch(
         raise ExportError(f"mode = {mode!r} is not allowed; choose one of: {allowed}") from None
     calibration = calibration or HardwareCalibration.load()
     robot = robot or RobotSpec()
+    calibration.check_frame_period(robot.servo_frame_period_us)
     dt = record.cpg.dt
     check_keeps_time(mode.value, dt, calibration)
     if mode is ExportMode.playback:
@@ -126,7 +127,9 @@ def render_sketch(
         f"{name}.ino": _render(
             "sketch.ino", name=name, gait=record.name, mode_summary=summary, wiring=wiring
         ),
-        "calibration.h": _render("calibration.h", **_calibration_constants(calibration)),
+        "calibration.h": _render(
+            "calibration.h", **_calibration_constants(calibration, robot.servo_frame_period_us)
+        ),
         "servo_timer1.h": _render("servo_timer1.h"),
         "gait.h": gait,
     }
@@ -173,15 +176,17 @@ def _cpg_constants(record: GaitRecord) -> dict[str, str]:
     }
 
 
-def _calibration_constants(calibration: HardwareCalibration) -> dict[str, object]:
+def _calibration_constants(
+    calibration: HardwareCalibration, frame_period_us: int
+) -> dict[str, object]:
     per_us = calibration.ticks_per_us
     masks = calibration.pin_masks()
     legs = [calibration.legs[leg] for leg in LEG_NAMES]
     return {
         "f_cpu": calibration.board.f_cpu,
         "ticks_per_us": f"{per_us:g}",
-        "frame_ticks": round(calibration.frame_period_us * per_us),
-        "frame_us": calibration.frame_period_us,
+        "frame_ticks": round(frame_period_us * per_us),
+        "frame_us": frame_period_us,
         "min_ticks": _c_float(calibration.min_pulse_us * per_us),
         "max_ticks": _c_float(calibration.max_pulse_us * per_us),
         "min_us": f"{calibration.min_pulse_us:g}",

@@ -24,7 +24,8 @@ board:
   code_reserve_bytes: 4096    # flash kept for code when sizing a playback table; the firmware
                               # without its table measures ~2.6 KB (see arduino/README.md)
 
-frame_period_us: 20000   # 50 Hz servo frame, the rate analogue servos like the MG90S expect
+# The servo frame (one pulse per servo every 20 ms) is robot.servo_frame_period_us
+# (conf/robot/): the simulated servos and this firmware read that one field.
 centre_pulse_us: 1500.0  # us; the middle of the travel, set as "leg hanging straight down"
 us_per_rad: 636.6        # us/rad = 2000 us per 180 deg: MG90S units sweep ~180 deg over
                          # 500-2500 us (the datasheet's 1-2 ms for +-90 deg understates it)

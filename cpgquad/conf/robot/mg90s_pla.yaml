@@ -12,8 +12,22 @@ leg_length: 0.050    # m; 3D-printed leg
 leg_radius: 0.005    # m
 leg_density: 1240.0  # kg/m^3; PLA, printed solid
 edge_offset: 0.010   # m; servo axis 10 mm in from the body's edges (the servo's half width)
-servo_max_torque: 0.20    # N m; MG90S 2.0-2.8 kg cm, the low end (boosted 5 V supply)
-servo_max_velocity: 10.47 # rad/s; MG90S ~0.1 s per 60 deg. The paper's 10 Hz, 0.4 rad CPG asks
-                          # for 25 rad/s at peak: the servo cannot follow and the sim enforces it.
+# The servo model (cpgquad/envs/servo.py). hobby: the MG90S as the exported firmware drives it
+# (one pulse per frame, lag, deadband, torque falling with speed); ideal: the paper's simulator
+# (a PyBullet position motor updated every physics step, same stall torque and speed cap).
+servo: hobby
+servo_max_torque: 0.176   # N m; stall torque, Tower Pro MG90S datasheet: 1.8 kg cm at 4.8 V
+                          # (1.8 x 0.0980665 = 0.1765); the same torque caps the ideal motor
+servo_max_velocity: 10.47 # rad/s; no-load speed, MG90S datasheet: 0.1 s / 60 deg at 4.8 V
+                          # (pi/3 / 0.1). The paper's 10 Hz, 0.4 rad CPG asks for 25 rad/s at
+                          # peak: the servo cannot follow and the sim enforces it.
+servo_lag: 0.01           # s; time constant of the position loop (speed = error / lag below
+                          # the cap): our estimate for a micro servo's motor and gear train,
+                          # the datasheet gives none. Fit it to your robot: cpgquad-calibrate
+servo_deadband: 0.0079    # rad; MG90S datasheet dead band width 5 us, at 636.6 us/rad
+                          # (conf/hardware/mg90s.yaml us_per_rad): errors this small are ignored
+servo_frame_period_us: 20000  # 50 Hz frame analogue servos expect; the firmware cpgquad-export
+                              # writes sends one pulse per servo per frame, and the simulated
+                              # servo takes a new setpoint only then (one field for both)
 joint_lower: -1.5707963267948966  # rad; the MG90S turns 180 deg, centred on the leg hanging down
 joint_upper: 1.5707963267948966

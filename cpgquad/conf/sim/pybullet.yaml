@@ -3,16 +3,38 @@ defaults:
   - sim_schema
   - _self_
 
-dt: 0.004166666666666667  # s; 1/240, PyBullet's default step; one CPG update per step (eq 23)
+dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini-step (eq 23),
+                          # N = 1/(f dt) = 24 per RL step at the paper's 10 Hz, as in the paper
+substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1/1200 s): the
+                          # 100-step distances change < 5 % against 1/1920 s, while 1/240 s is
+                          # off by up to 35 % (studies/timestep_convergence.md)
+solver_iterations: 50     # PyBullet's default; more changed nothing at 1/1200 s (same study)
 gravity: -9.81
-lateral_friction: 0.8     # feet and floor; PLA on a hard floor (our choice)
-position_gain: 0.3        # PyBullet position-motor gain: stiff like a hobby servo (our choice)
-velocity_gain: 1.0        # PyBullet's default
+# Contacts. Bullet combines two bodies' friction (and restitution) by multiplying them, so the
+# floor gets 1.0 and the robot the values below: these ARE the effective foot-floor numbers.
+lateral_friction: 0.5     # Coulomb mu of the PLA feet on the floor. PLA on common floors
+                          # (wood, tile, laminate) is 0.2-0.7; a fit to the paper's robot gave
+                          # ~0.35, and at >= 0.6 the 4 Hz mg90s gaits vault and fall
+spinning_friction: 0.0    # m; no torsional friction: a 5 mm leg end has almost no contact patch
+rolling_friction: 0.0     # m; the legs do not roll (their ends are flat discs)
+restitution: 0.0          # PLA feet hitting the floor at < 0.3 m/s do not bounce measurably
+contact_erp: 0.2          # Bullet's default: 20 % of a penetration removed per physics step,
+                          # gentle enough not to pop the 130 g robot off the floor
+global_cfm: 0.0           # rigid contacts and joints (no softness), Bullet's default
+linear_damping: 0.0       # PyBullet damps every body by 0.04 by default, a made-up air drag:
+angular_damping: 0.0      # at 4 cm/s air drag on this robot is negligible, so none
+# Not keys, fixed: the foot is the leg's own collision cylinder (radius robot.leg_radius), so it
+# touches the floor with the rim of its flat printed end (urdf/quadruped.urdf); every shape has
+# PyBullet's collision margin of 1 mm (its URDF loader's; PyBullet cannot change it on a link).
+position_gain: 0.3        # robot.servo=ideal only: PyBullet position-motor gain, target speed
+                          # 0.3/dt = 72 rad/s per rad of error (a 14 ms time constant; our choice)
+velocity_gain: 1.0        # robot.servo=ideal only: PyBullet's default
 alpha1: 0.001             # m; forward term (x_{n+1} - x_n)/alpha1 in mm per mini-step (our choice:
                           # the paper says the weights are "manually formulated" but not their values)
 alpha2: 0.05              # weight of |theta|^2; ~5 % of the forward term of a good gait (our choice)
 alive_bonus: 0.05         # r_alive per mini-step while standing (our choice)
 max_tilt: 1.0             # rad; |roll| or |pitch| beyond ~57 deg counts as a fall (our choice)
 min_height: 0.02          # m; the body centre lower than this is lying on its belly (h/2 = 17.5 mm)
-settle_steps: 24          # physics steps at reset with joints at 0, so episodes start at rest
+settle_steps: 24          # mini-steps (0.1 s, 5 servo frames) at reset with joints at 0, so
+                          # episodes start at rest and on a frame boundary
 spawn_clearance: 0.002    # m; feet start 2 mm above the floor
