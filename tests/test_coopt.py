@@ -20,13 +20,15 @@ from cpgquad.search import searchers
 SMOKE = ["experiment=smoke", "iterations=4"]  # 2 hand-set + 4 searched bodies
 DOCUMENTED_ITERATION_COLUMNS = [
     "iteration", "phase", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6", "fitness",
-    "episode_return", "distance", "energy", "training_return", "training_episodes",
+    "episode_return", "distance", "energy", "mechanical_energy", "cost_of_transport",
+    "training_return", "training_episodes",
     "phase_fl", "phase_fr", "phase_hl", "phase_hr", "candidates", "best_candidate_fitness",
     "timesteps", "wall_time",
 ]  # fmt: skip
 DOCUMENTED_CANDIDATE_COLUMNS = [
     "iteration", "candidate", "optimizer", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6",
-    "fitness", "episode_return", "distance", "energy", "steps", "fell",
+    "fitness", "episode_return", "distance", "energy", "steps", "fell", "mechanical_energy",
+    "cost_of_transport",
 ]  # fmt: skip
 
 

@@ -216,3 +216,51 @@ def test_export_refuses_a_frame_too_short_for_four_pulses():
     )
     with pytest.raises(ExportError, match=re.escape("robot.servo_frame_period_us = 10000 must")):
         render_sketch(record, "cpg", "g", robot=RobotSpec(servo_frame_period_us=10_000))
+
+
+def test_mechanical_energy_of_a_swinging_leg_is_its_energy_gain():
+    """On the speed-capped ramp the motor lifts the leg and nothing else brakes it:
+    sum |tau qd| dt = m g L/2 (cos q0 - cos q1) + I/2 (qd1^2 - qd0^2)."""
+    robot = RobotSpec()
+    env = QuadrupedEnv(robot=robot, sim=SimParams(dt=H, substeps=1, settle_steps=240))
+    env.reset(seed=0)
+    _hang(env)
+    angles, speeds, work = [], [], []
+    for _ in range(80):
+        values, terms, _ = env.advance([0.5, 0.0, 0.0, 0.0])
+        angles.append(values[12])
+        speeds.append(values[24])
+        work.append(terms[4])  # mechanical_energy of this mini-step (= one physics step)
+    env.close()
+    angles, work = np.array(angles), np.array(work)
+    ramp = np.flatnonzero((angles > 0.05) & (angles < 0.35))
+    first, last = ramp[0], ramp[-1]  # work of steps first+1..last moves the leg between them
+    r, length = robot.leg_radius, robot.leg_length
+    mass = math.pi * r**2 * length * robot.leg_density
+    inertia = mass * (3 * r**2 + length**2) / 12 + mass * (length / 2) ** 2  # about the joint
+    lift = mass * G * length / 2 * (math.cos(angles[first]) - math.cos(angles[last]))
+    kinetic = inertia / 2 * (speeds[last] ** 2 - speeds[first] ** 2)  # the speed sags a little
+    assert work[first + 1 : last + 1].sum() == pytest.approx(lift + kinetic, rel=0.03)
+
+
+def test_rollout_reports_mechanical_energy_and_cost_of_transport():
+    """The evaluator's measures are the env's: work summed over the steps, and E / (m g |d|)."""
+    import gymnasium as gym
+
+    import cpgquad
+    from cpgquad.gaits.search import evaluate_gaits
+    from cpgquad.rollouts import CandidateEvaluator
+
+    with CandidateEvaluator(horizon=5, seed=0) as evaluator:
+        (result,) = evaluate_gaits(evaluator, Morphology.nominal(), [CLASSICAL_GAITS["pace"]], 5)
+    env = gym.make(cpgquad.CPG_ENV_ID)
+    env.reset(seed=0)
+    work = 0.0
+    for _ in range(5):
+        _, _, _, _, info = env.step(CLASSICAL_GAITS["pace"].astype(np.float32))  # as evaluated
+        work += info["mechanical_energy"]
+    weight = env.unwrapped.mass * G
+    env.close()
+    assert result.mechanical_energy == pytest.approx(work, rel=1e-9) and work > 0
+    assert info["cost_of_transport"] == pytest.approx(work / (weight * abs(info["distance"])))
+    assert result.cost_of_transport == pytest.approx(info["cost_of_transport"], rel=1e-9)

@@ -173,7 +173,16 @@ class CoOptimization:
             "iteration": iteration,
             "phase": "init" if iteration < n_init else "search",
             **_xi_columns(xi),
-            **evaluation.to_row(("fitness", "episode_return", "distance", "energy")),
+            **evaluation.to_row(
+                (
+                    "fitness",
+                    "episode_return",
+                    "distance",
+                    "energy",
+                    "mechanical_energy",
+                    "cost_of_transport",
+                )
+            ),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
             **dict(zip(PHASE_NAMES, (float(a) for a in actions[-1]), strict=True)),

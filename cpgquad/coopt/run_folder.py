@@ -34,7 +34,9 @@ ITERATION_COLUMNS = [
     "fitness",  # F(pi_pop, xi) after training, eq 30
     "episode_return",  # undiscounted return of that pi_pop rollout
     "distance",  # m covered in that rollout
-    "energy",  # sum of |theta|^2 over its mini-steps
+    "energy",  # sum of |theta|^2 over its mini-steps (the paper's term)
+    "mechanical_energy",  # J; the motors' sum |tau qd| dt over its physics steps
+    "cost_of_transport",  # mechanical_energy / (m g |distance|); inf if it did not move
     "training_return",  # mean return of the training episodes finished in this iteration
     "training_episodes",  # how many finished
     *PHASE_NAMES,  # phase_fl ... phase_hr: the gait pi_ind settles on (rad)
@@ -54,6 +56,8 @@ CANDIDATE_COLUMNS = [
     "energy",
     "steps",
     "fell",
+    "mechanical_energy",
+    "cost_of_transport",
 ]
 
 LATEST = "latest.json"

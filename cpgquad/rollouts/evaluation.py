@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -21,6 +22,10 @@ class Evaluation:
         energy: the paper's energy |theta|^2 summed over all mini-steps.
         steps: RL steps run (fewer than the horizon if the robot fell).
         fell: whether the rollout ended with a fall.
+        mechanical_energy: the motors' work sum |tau qd| dt over every physics step, J.
+        cost_of_transport: mechanical_energy / (m g |distance|); inf if the robot did not move.
+            Unlike ``energy`` (the same for every gait of one CPG, so it only counts the steps
+            before a fall), these two tell an efficient gait from a wasteful one.
     """
 
     fitness: float
@@ -29,6 +34,8 @@ class Evaluation:
     energy: float
     steps: int
     fell: bool
+    mechanical_energy: float = math.nan
+    cost_of_transport: float = math.nan
 
     def to_row(self, columns: Iterable[str] | None = None) -> dict[str, float | int | bool]:
         """The measures as ``{column: value}``: every field, or ``columns`` in that order.

@@ -46,15 +46,16 @@ class EnvBatch:
 
     def step(self, actions: np.ndarray, running: np.ndarray) -> tuple[np.ndarray, ...]:
         """Step the running envs; the others return zeros. Returns obs, reward, fell, distance,
-        energy (each one row per env of the last reset)."""
+        energy, mechanical energy, cost of transport (each one row per env of the last reset)."""
         n = self.active
         obs = np.zeros((n, OBS_DIM), dtype=np.float32)
-        reward, fell, distance, energy = (np.zeros(n) for _ in range(4))
+        reward, fell, distance, energy, work, cot = (np.zeros(n) for _ in range(6))
         for i in np.flatnonzero(running):
             o, r, terminated, _, info = self.envs[i].step(actions[i])
             obs[i], reward[i], fell[i] = o, r, terminated
             distance[i], energy[i] = info["distance"], info["energy"]
-        return obs, reward, fell, distance, energy
+            work[i], cot[i] = info["mechanical_energy"], info["cost_of_transport"]
+        return obs, reward, fell, distance, energy, work, cot
 
     def close(self) -> None:
         for env in self.envs:
@@ -145,19 +146,22 @@ class CandidateEvaluator:
             self._call("reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits])
         )
         running = np.ones(count, dtype=bool)
-        fitness, total, energy = np.zeros(count), np.zeros(count), np.zeros(count)
+        fitness, total, energy, work = (np.zeros(count) for _ in range(4))
+        cot = np.full(count, np.inf)
         distance, steps = np.zeros(count), np.zeros(count, dtype=int)
         fell = np.zeros(count, dtype=bool)
         weight = 1.0
         for _ in range(horizon or self.horizon):
             actions = np.asarray(policy(obs), dtype=np.float32).reshape(count, -1)
             results = self._call("step", [(actions[idx], running[idx]) for idx in splits])
-            step_obs, reward, step_fell, step_distance, step_energy = (
-                np.concatenate([r[k] for r in results]) for k in range(5)
+            step_obs, reward, step_fell, step_distance, step_energy, step_work, step_cot = (
+                np.concatenate([r[k] for r in results]) for k in range(7)
             )
             fitness[running] += weight * reward[running]
             total[running] += reward[running]
             energy[running] += step_energy[running]
+            work[running] += step_work[running]
+            cot[running] = step_cot[running]
             distance[running] = step_distance[running]
             steps[running] += 1
             obs = np.where(running[:, None], step_obs, obs)
@@ -174,6 +178,8 @@ class CandidateEvaluator:
                 float(energy[i]),
                 int(steps[i]),
                 bool(fell[i]),
+                float(work[i]),
+                float(cot[i]),
             )
             for i in range(count)
         ]

@@ -126,4 +126,14 @@ class OptunaSearcher(MorphologySearcher):
 
 def _rollout_attrs(evaluation: Evaluation) -> dict[str, object]:
     """The measures of a rollout besides its fitness, as trial user attrs."""
-    return evaluation.to_row(("episode_return", "distance", "energy", "steps", "fell"))
+    return evaluation.to_row(
+        (
+            "episode_return",
+            "distance",
+            "energy",
+            "mechanical_energy",
+            "cost_of_transport",
+            "steps",
+            "fell",
+        )
+    )
