@@ -6,10 +6,10 @@ defaults:
 dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini-step (eq 23),
                           # N = 1/(f dt) = 24 per RL step at the paper's 10 Hz, as in the paper
 substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1/1200 s, and a
-                          # 20 ms servo frame is exactly 24 of them). 1/240 s is off by up to
-                          # 80 %; at 1/1200 s most rollouts are not yet within 5 % of finer
-                          # steps, but no closer than a 1e-6 rad change of the phases moves
-                          # them: studies/timestep_convergence.md
+                          # 20 ms servo frame is exactly 24 of them). 1/240 s is off by 11-84 %;
+                          # 1/1200 s is within 5-27 % of 1/2400 s, where a 1e-6 rad change of
+                          # the phases alone moves the distances up to 10 %
+                          # (studies/timestep_convergence.md)
 solver_iterations: 50     # PyBullet's default; 100 changed 7 of 9 rollouts by < 5 % (same study)
 gravity: -9.81
 # Contacts. Bullet combines two bodies' friction (and restitution) by multiplying them, so the
