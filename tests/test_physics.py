@@ -264,3 +264,23 @@ def test_rollout_reports_mechanical_energy_and_cost_of_transport():
     assert result.mechanical_energy == pytest.approx(work, rel=1e-9) and work > 0
     assert info["cost_of_transport"] == pytest.approx(work / (weight * abs(info["distance"])))
     assert result.cost_of_transport == pytest.approx(info["cost_of_transport"], rel=1e-9)
+
+
+def test_the_yaml_defaults_are_the_dataclasses_and_overrides_reach_the_env():
+    from hydra import compose, initialize_config_module
+
+    from cpgquad.config import make_env, register_all
+
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        cfg = compose(config_name="urdf", overrides=["+env=cpg", "+cpg=paper"])
+        tuned = compose(
+            config_name="urdf",
+            overrides=["+env=cpg", "+cpg=paper", "robot.servo=ideal", "sim.substeps=10"],
+        )
+    assert RobotSpec(**cfg.robot) == RobotSpec()
+    assert SimParams(**cfg.sim) == SimParams()
+    env = make_env(tuned)
+    assert env.unwrapped.robot.servo == "ideal"
+    assert env.unwrapped.sim.physics_dt == pytest.approx(1 / 2400)
+    env.close()
