@@ -8,11 +8,13 @@ recomputed here from :class:`~cpgquad.morphology.RobotSpec` and a
 
 from __future__ import annotations
 
+import collections
 import functools
 import hashlib
 import math
 import os
-import tempfile
+import stat
+import time
 from dataclasses import astuple, dataclass
 from importlib import resources
 from pathlib import Path
@@ -20,9 +22,14 @@ from pathlib import Path
 import xmltodict
 
 from cpgquad.atomic import atomic_write
+from cpgquad.errors import ConfigError
 from cpgquad.morphology import LEG_NAMES, Morphology, RobotSpec
 
 TEMPLATE_NAME = "quadruped.urdf"
+CACHE_LIMIT = 512
+"""Most URDFs kept in the cache; the least recently used go first (a search makes thousands)."""
+STALE_TEMP_SECONDS = 3600.0
+"""Age after which a temporary file in the cache is a leftover of a killed process."""
 
 
 @dataclass(frozen=True)
@@ -99,10 +106,51 @@ def _template_text() -> str:
 
 
 def default_urdf_directory() -> Path:
-    """Where URDFs go when no directory is given: a per-user folder in the temp directory."""
-    return (
-        Path(tempfile.gettempdir()) / f"cpgquad-urdf-{os.getuid() if hasattr(os, 'getuid') else 0}"
-    )
+    """Where URDFs go when no directory is given: ``$XDG_CACHE_HOME/cpgquad/urdf`` (by default
+    ``~/.cache/cpgquad/urdf``), private to the user (see :func:`private_folder`)."""
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "cpgquad" / "urdf"
+
+
+def private_folder(folder: Path) -> Path:
+    """Create ``folder`` (mode 0700) if needed; refuse one that others could write to.
+
+    A cache another user owns, or one group or others may write, could hold planted files, so
+    :class:`ConfigError` names it and what to do.
+    """
+    folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+    info = folder.lstat()
+    uid = os.getuid() if hasattr(os, "getuid") else info.st_uid
+    if not stat.S_ISDIR(info.st_mode):
+        raise ConfigError(f"URDF cache {str(folder)!r} is not a folder (a link?); remove it")
+    if info.st_uid != uid:
+        raise ConfigError(
+            f"URDF cache {str(folder)!r} belongs to user id {info.st_uid}, not to you "
+            f"({uid}); remove it or set XDG_CACHE_HOME to a folder of your own"
+        )
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        raise ConfigError(
+            f"URDF cache {str(folder)!r} is writable by others (mode "
+            f"{stat.S_IMODE(info.st_mode):o}); make it private (chmod 700) or remove it"
+        )
+    return folder
+
+
+def _prune(folder: Path, keep: int) -> None:
+    """Keep the ``keep`` most recently used URDFs of the cache; drop stale temporary files."""
+    now = time.time()
+    urdfs = []
+    for entry in os.scandir(folder):
+        try:
+            if entry.name.endswith(".tmp"):
+                if now - entry.stat().st_mtime > STALE_TEMP_SECONDS:
+                    os.unlink(entry.path)
+            elif entry.name.startswith("quadruped-") and entry.name.endswith(".urdf"):
+                urdfs.append((entry.stat().st_mtime, entry.path))
+        except FileNotFoundError:  # another process pruned it first
+            continue
+    for _, path in sorted(urdfs)[: max(len(urdfs) - keep, 0)]:
+        Path(path).unlink(missing_ok=True)
 
 
 def urdf_file_name(morphology: Morphology, spec: RobotSpec | None = None) -> str:
@@ -156,6 +204,20 @@ def render_urdf(morphology: Morphology, spec: RobotSpec | None = None) -> str:
     return xmltodict.unparse(document, pretty=True)
 
 
+_RENDERED: collections.OrderedDict[str, bytes] = collections.OrderedDict()
+
+
+def _rendered(name: str, morphology: Morphology, spec: RobotSpec) -> bytes:
+    """The URDF bytes behind file name ``name``; the last 64 are kept (a search revisits)."""
+    if name in _RENDERED:
+        _RENDERED.move_to_end(name)
+    else:
+        _RENDERED[name] = render_urdf(morphology, spec).encode()
+        if len(_RENDERED) > 64:
+            _RENDERED.popitem(last=False)
+    return _RENDERED[name]
+
+
 def write_urdf(
     morphology: Morphology | None = None,
     spec: RobotSpec | None = None,
@@ -164,15 +226,37 @@ def write_urdf(
     """Write the URDF of ``morphology`` and return its path.
 
     The file name depends on the template, ``spec`` and ``morphology`` (see
-    :func:`urdf_file_name`), so an existing file already holds the right content and is reused.
-    Writing goes through a temporary file and a rename, so parallel workers never read a
-    half-written file.
+    :func:`urdf_file_name`). An existing file of that name is reused only if its content hash
+    equals that of the URDF it should hold (anything else is rewritten). Writing goes through
+    a temporary file and a rename, so parallel workers never read a half-written file.
+    Without ``directory`` the file goes to the user's private cache
+    (:func:`default_urdf_directory`), which keeps the :data:`CACHE_LIMIT` most recently used.
     """
+    if morphology is not None and not isinstance(morphology, Morphology):
+        raise ConfigError(
+            f"write_urdf: morphology must be a Morphology (e.g. Morphology.from_array(...)), "
+            f"not {type(morphology).__name__}"
+        )
     morphology = morphology or Morphology.nominal()
     spec = spec or RobotSpec()
-    folder = Path(directory) if directory is not None else default_urdf_directory()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / urdf_file_name(morphology, spec)
-    if path.exists():
+    if directory is None:
+        folder = private_folder(default_urdf_directory())
+    else:
+        folder = Path(directory)
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(f"URDF folder {str(folder)!r} is a file; give a folder")
+        folder.mkdir(parents=True, exist_ok=True)
+    name = urdf_file_name(morphology, spec)
+    path = folder / name
+    text = _rendered(name, morphology, spec)
+    try:
+        reusable = hashlib.sha256(path.read_bytes()).digest() == hashlib.sha256(text).digest()
+    except FileNotFoundError:
+        reusable = False
+    if reusable:
+        os.utime(path)  # most recently used
         return path
-    return atomic_write(path, render_urdf(morphology, spec))
+    atomic_write(path, text)
+    if directory is None:
+        _prune(folder, CACHE_LIMIT)
+    return path

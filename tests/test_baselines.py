@@ -56,10 +56,14 @@ def config(optimizer: str, *extra: str):
 
 
 def co_optimization(
-    optimizer: str, folder: Path, tracker: NullTracker | None = None
+    optimizer: str, folder: Path, tracker: NullTracker | None = None, resume: bool = False
 ) -> CoOptimization:
     return make_coopt(
-        config(optimizer), folder, log=lambda _: None, tracker=tracker or NullTracker()
+        config(optimizer),
+        folder,
+        log=lambda _: None,
+        tracker=tracker or NullTracker(),
+        resume=resume,
     )
 
 
@@ -110,7 +114,7 @@ def test_interrupted_then_resumed_ends_like_an_uninterrupted_run(
     with pytest.raises(Interrupted):
         co_optimization(optimizer, folder, tracker=StopAfter(1)).run()
     assert len((folder / "iterations.csv").read_text().splitlines()) == 1 + 2
-    co_optimization(optimizer, folder).run()
+    co_optimization(optimizer, folder, resume=True).run()
     assert tables(folder) == tables(reference)
     assert studies(folder) == studies(reference)
     assert sorted(studies(reference)) == SEARCHED  # one study per search, in the run folder
@@ -135,7 +139,7 @@ def test_pso_killed_in_mid_search_repeats_that_search_identically(uninterrupted,
     partial = studies(folder)["iteration-0002"]
     assert [state for state, *_ in partial] == [optuna.trial.TrialState.COMPLETE] * 3 + [
         optuna.trial.TrialState.RUNNING] * 3  # fmt: skip
-    co_optimization("pso", folder).run()
+    co_optimization("pso", folder, resume=True).run()
     assert tables(folder) == tables(reference)
     assert studies(folder) == studies(reference)
 

@@ -24,6 +24,7 @@ from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from cpgquad.agents.buffers import load_filled, save_filled
 from cpgquad.agents.policies import MorphologyPolicy
+from cpgquad.agents.safe_load import load_checked, load_options
 from cpgquad.agents.twin import TwinSAC, copy_first_half
 from cpgquad.errors import ConfigError
 from cpgquad.morphology import Morphology
@@ -420,6 +421,28 @@ class DualSAC(OffPolicyAlgorithm):
         assert self.replay_buffer is not None and self.pop_replay_buffer is not None
         load_filled(self.pop_replay_buffer, Path(directory) / POP_BUFFER_FILE)
         load_filled(self.replay_buffer, Path(directory) / IND_BUFFER_FILE)
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfDualSAC],
+        path: str | Path,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        trust: bool = False,
+        **kwargs: Any,
+    ) -> SelfDualSAC:
+        """Load a DualSAC zip without unpickling anything from it (see
+        :mod:`cpgquad.agents.safe_load`).
+
+        A zip with pickled entries that cannot be rebuilt from plain data is refused unless
+        ``trust=True``; a missing, broken or plain-SAC zip raises
+        :class:`~cpgquad.agents.safe_load.ModelFileError` naming the file. ``kwargs`` are
+        SB3's (``train_freq`` too: SB3 pickles it, so pass the config's to continue training).
+        """
+        objects = load_options(
+            path, env, trust, kwargs.get("train_freq", 1), required=("policy", "pop_policy")
+        )
+        return load_checked(super(), path, env=env, device=device, custom_objects=objects, **kwargs)
 
     def get_parameters(self) -> dict[str, dict]:
         # the modules' parameters are views of the stacked tensors; clone them so that each

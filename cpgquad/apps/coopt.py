@@ -2,31 +2,68 @@
 
 cpgquad-coopt experiment=quick
 cpgquad-coopt -m optimizer=bo seed=0,1,2,3,4 hydra/launcher=joblib
-cpgquad-coopt resume=outputs/coopt/2026-12-14_22-00-00
+cpgquad-coopt resume=outputs/coopt/2026-12-14_22-00-00 [iterations=40 evaluation.workers=4]
+
+``resume=`` continues a run in its own folder: Hydra's output folder becomes the run's (so the
+log goes on in its ``coopt.log`` and nothing new appears under ``outputs/``) and the run's
+``.hydra/`` is left as it started. A fresh start in a folder that holds a run is refused, and
+that folder's ``.hydra/`` (which Hydra rewrites before any check can run) is put back.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import hydra
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from cpgquad.apps import output_dir
 from cpgquad.apps.errors import report_bad_input
 from cpgquad.config import make_coopt, register_all, resumed_config
+from cpgquad.config.factories import hydra_files, restore_hydra_files
 
 register_all()
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="coopt")
 @report_bad_input("cpgquad-coopt")
-def main(cfg: DictConfig) -> Path:
-    cfg, run_dir = resumed_config(cfg.resume) if cfg.resume else (cfg, output_dir())
-    run = make_coopt(cfg, run_dir)  # checks everything before any work starts
+def task(cfg: DictConfig) -> Path:
+    """Compose, check, run; one line per iteration."""
+    overrides = list(HydraConfig.get().overrides.task)
+    if cfg.resume:
+        cfg, run_dir = resumed_config(cfg.resume, overrides)
+        run = make_coopt(cfg, run_dir, resume=True)
+    else:
+        run_dir = output_dir()
+        record = {"overrides": overrides, "hydra": hydra_files(run_dir)}
+        run = make_coopt(cfg, run_dir, job_extra=record)  # checks everything before any work
     print(f"cpgquad-coopt: run folder {run_dir}")
-    run.run()
+    try:
+        run.run()
+    except BaseException:
+        if not cfg.resume:
+            restore_hydra_files(run_dir)
+        raise
     return run_dir
+
+
+def in_place(args: list[str]) -> list[str]:
+    """``args`` with, for ``resume=<existing folder>``, Hydra's output folder set to it and
+    Hydra's config copy switched off (the run keeps the ``.hydra/`` it started with)."""
+    folders = [a.split("=", 1)[1] for a in args if a.startswith("resume=")]
+    given = any(a.startswith(("hydra.run.dir=", "hydra.output_subdir=")) for a in args)
+    if len(folders) != 1 or not Path(folders[0]).expanduser().is_dir() or given or "-m" in args:
+        return args
+    folder = Path(folders[0]).expanduser().resolve()
+    return [*args, f"hydra.run.dir={folder}", "hydra.output_subdir=null"]
+
+
+def main() -> None:
+    """The console script."""
+    sys.argv[1:] = in_place(sys.argv[1:])
+    task()
 
 
 if __name__ == "__main__":

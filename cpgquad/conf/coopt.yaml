@@ -33,6 +33,8 @@ evaluation:
   workers: 2                  # processes stepping candidates (0: in the main process)
   gait_steps: 20              # RL steps of pi_ind before its action is read as the learned gait
 torch_threads: 1
+trust: false                # true only for a run folder from a trusted source: lets the pickled
+                            # entries of its model.zip run (never needed for folders cpgquad wrote)
 resume: null                # a run folder to continue
 
 hydra:

@@ -8,7 +8,7 @@ run what it returns, report.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -17,8 +17,9 @@ from hydra import compose
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cpgquad.agents import DualSACConfig, SACConfig
+from cpgquad.atomic import atomic_write
 from cpgquad.config.schemas import ENV_KINDS
-from cpgquad.coopt import CoOptimization, CoOptSettings, NullTracker
+from cpgquad.coopt import CoOptimization, CoOptSettings, NullTracker, RunFolder
 from cpgquad.coopt.tracking import LoggerConfig, TensorBoardTracker, WandbTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, PAPER_HORIZON, VANILLA_ENV_ID, SimParams
@@ -158,11 +159,14 @@ def make_coopt(
     run_dir: str | Path,
     log: Callable[[str], None] | None = None,
     tracker: NullTracker | None = None,
+    resume: bool | None = None,
+    job_extra: dict | None = None,
 ) -> CoOptimization:
     """The co-optimisation ``cfg`` (root ``coopt.yaml``) describes, checked, in ``run_dir``.
 
     Without ``tracker``, the one ``cfg.logger`` asks for is made, once everything else has
-    passed its checks.
+    passed its checks. ``resume`` (default: whether ``cfg.resume`` is set) continues the run
+    in ``run_dir``; ``job_extra`` goes into a fresh run's ``job.json``.
     """
     settings = settings_from_config(CoOptSettings, cfg)
     agent = OmegaConf.to_object(cfg.agent)
@@ -176,40 +180,82 @@ def make_coopt(
     if "cpg" not in env_kwargs:
         raise ConfigError("env=vanilla is not allowed here: the morphology search needs env=cpg")
     options: dict[str, Any] = {} if log is None else {"log": log}
-    run = CoOptimization(settings, env_kwargs, agent, searcher, run_dir, **options)
+    resume = bool(cfg.resume) if resume is None else resume
+    run = CoOptimization(
+        settings,
+        env_kwargs,
+        agent,
+        searcher,
+        run_dir,
+        resume=resume,
+        job_extra=job_extra,
+        **options,
+    )
     run.tracker = tracker or make_tracker(cfg, Path(run_dir))
     return run
 
 
-def resumed_config(folder: str) -> tuple[DictConfig, Path]:
-    """The config a run folder was started with, composed again from its saved overrides.
+HYDRA_FILES = ("config.yaml", "hydra.yaml", "overrides.yaml")
 
-    Composing (rather than reading ``.hydra/config.yaml`` back) restores the typed schemas;
-    the result must equal the saved config, so a run never resumes under changed defaults.
-    Needs Hydra initialised (as inside an app).
+
+def hydra_files(run_dir: str | Path) -> dict[str, str]:
+    """The texts of the ``.hydra/`` files Hydra wrote for this run (kept in ``job.json``)."""
+    folder = Path(run_dir) / ".hydra"
+    return {name: (folder / name).read_text() for name in HYDRA_FILES if (folder / name).is_file()}
+
+
+def restore_hydra_files(run_dir: str | Path) -> None:
+    """Put back the ``.hydra/`` files recorded in the run's ``job.json`` (Hydra rewrites them
+    at every start, also at a start that is then refused)."""
+    try:
+        job = RunFolder(run_dir).read_job() or {}
+    except ConfigError:
+        return
+    for name, text in (job.get("hydra") or {}).items():
+        if name in HYDRA_FILES:
+            atomic_write(Path(run_dir) / ".hydra" / name, text)
+
+
+def resumed_config(folder: str, overrides: Sequence[str] = ()) -> tuple[DictConfig, Path]:
+    """The config a run folder was started with, composed again from its recorded overrides,
+    with ``overrides`` (those given with ``resume=``) on top.
+
+    Composing (rather than reading a saved config back) restores the typed schemas. Which new
+    values a resume may bring is checked by the run against its ``job.json``
+    (:data:`~cpgquad.coopt.RESUME_OVERRIDES`); a folder from before ``job.json`` must compose
+    to its saved ``.hydra/config.yaml``, so it never resumes under changed defaults. Needs
+    Hydra initialised (as inside an app).
     """
     run_dir = Path(folder).expanduser().resolve()
     hydra_dir = run_dir / ".hydra"
-    if not (hydra_dir / "config.yaml").is_file() or not (run_dir / "checkpoints").is_dir():
+    job = RunFolder(run_dir).read_job() if run_dir.is_dir() else None
+    if job is not None and isinstance(job.get("overrides"), list):
+        saved = [str(o) for o in job["overrides"]]
+    elif (hydra_dir / "overrides.yaml").is_file() and (hydra_dir / "config.yaml").is_file():
+        saved = [str(o) for o in OmegaConf.load(hydra_dir / "overrides.yaml")]
+    else:
         raise ConfigError(
-            f"resume={folder!r} is not a cpgquad-coopt run folder (it needs .hydra/config.yaml "
-            "and checkpoints/); give the folder a previous run printed at its start"
+            f"resume={folder!r} is not a cpgquad-coopt run folder (it needs the job.json or "
+            ".hydra/ a run writes at its start); give the folder a run printed at its start"
         )
-    overrides = [
-        o for o in OmegaConf.load(hydra_dir / "overrides.yaml") if not str(o).startswith("resume=")
-    ]
-    cfg = compose(config_name="coopt", overrides=[*overrides, f"resume={run_dir}"])
-    saved = OmegaConf.to_container(OmegaConf.load(hydra_dir / "config.yaml"), resolve=True)
-    now = OmegaConf.to_container(cfg, resolve=True)
-    changed = sorted(
-        k for k in set(saved) | set(now) if k != "resume" and saved.get(k) != now.get(k)
-    )  # type: ignore[union-attr]
-    if changed:
-        raise ConfigError(
-            f"resume={folder!r}: the configuration differs from the one the run started with "
-            f"(keys {changed}); resume with the cpgquad version and configs that started it"
+    saved = [o for o in saved if not o.startswith("resume=")]
+    new = [o for o in overrides if not str(o).startswith("resume=")]
+    if job is None:
+        cfg = compose(config_name="coopt", overrides=[*saved, f"resume={run_dir}"])
+        recorded = OmegaConf.to_container(OmegaConf.load(hydra_dir / "config.yaml"), resolve=True)
+        now = OmegaConf.to_container(cfg, resolve=True)
+        changed = sorted(
+            k
+            for k in set(recorded) | set(now)  # type: ignore[arg-type]
+            if k != "resume" and recorded.get(k) != now.get(k)  # type: ignore[union-attr]
         )
-    return cfg, run_dir
+        if changed:
+            raise ConfigError(
+                f"resume={folder!r}: the configuration differs from the one the run started "
+                f"with (keys {changed}); resume with the cpgquad version and configs that "
+                "started it"
+            )
+    return compose(config_name="coopt", overrides=[*saved, *new, f"resume={run_dir}"]), run_dir
 
 
 def make_training(cfg: DictConfig) -> Training:

@@ -5,7 +5,9 @@ create_searcher("bo", bounds), run_dir).run()``; ``cpgquad-coopt`` builds the sa
 config (:func:`cpgquad.config.make_coopt`).
 """
 
+from cpgquad.coopt.job import RESUME_OVERRIDES
 from cpgquad.coopt.loop import CoOptimization
+from cpgquad.coopt.requeue import is_slurm_requeue
 from cpgquad.coopt.run_folder import CANDIDATE_COLUMNS, ITERATION_COLUMNS, RunFolder
 from cpgquad.coopt.settings import CoOptSettings, EvaluationConfig, TrainingConfig
 from cpgquad.coopt.tracking import LoggerConfig, NullTracker, TensorBoardTracker, WandbTracker
@@ -13,6 +15,7 @@ from cpgquad.coopt.tracking import LoggerConfig, NullTracker, TensorBoardTracker
 __all__ = [
     "CANDIDATE_COLUMNS",
     "ITERATION_COLUMNS",
+    "RESUME_OVERRIDES",
     "CoOptSettings",
     "CoOptimization",
     "EvaluationConfig",
@@ -22,4 +25,5 @@ __all__ = [
     "TensorBoardTracker",
     "TrainingConfig",
     "WandbTracker",
+    "is_slurm_requeue",
 ]

@@ -26,12 +26,15 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import DualSAC, DualSACConfig
+from cpgquad.coopt.job import plain, resume_changes
 from cpgquad.coopt.progress import progress_line
+from cpgquad.coopt.requeue import JOB_ID_KEY, is_slurm_requeue, slurm_job_id
 from cpgquad.coopt.run_folder import RunFolder
 from cpgquad.coopt.settings import CoOptSettings
 from cpgquad.coopt.tracking import NullTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
+from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
 from cpgquad.rollouts import CandidateEvaluator, Policy
@@ -64,8 +67,13 @@ class CoOptimization:
         run_dir: the run folder (tables, checkpoints, ``gait.json``).
         log: receives one progress line per iteration.
         tracker: receives every iteration's row; closed when :meth:`run` ends.
+        resume: continue the run in ``run_dir`` (which must hold one); without it ``run_dir``
+            must not hold a run, except when this is a SLURM requeue of the job that started
+            it (:func:`~cpgquad.coopt.requeue.is_slurm_requeue`), which resumes.
+        job_extra: more JSON data for a fresh run's ``job.json`` (the app's overrides).
 
-    Everything is checked here, before any work starts.
+    Everything is checked here, before any work starts; :meth:`run` then holds the folder's
+    lock and checks the folder against this configuration before the first write.
     """
 
     def __init__(
@@ -77,8 +85,12 @@ class CoOptimization:
         run_dir: str | Path,
         log: Callable[[str], None] = _LOGGER.info,
         tracker: NullTracker | None = None,
+        resume: bool = False,
+        job_extra: Mapping[str, Any] | None = None,
     ) -> None:
         self.settings = settings
+        self.resume = resume
+        self.job_extra = dict(job_extra or {})
         self.env_kwargs = dict(env_kwargs)
         sim = self.env_kwargs.setdefault("sim", SimParams())
         self.env_kwargs.setdefault("cpg", CPGParams(dt=sim.dt))  # the gait.json records it
@@ -102,6 +114,43 @@ class CoOptimization:
         )
         self.folder = RunFolder(self.run_dir)
         self.total = len(self.initial) + settings.iterations
+
+    # ------------------------------------------------------------------ the run folder
+    def job_config(self) -> dict:
+        """This run's configuration as JSON data (what ``job.json`` records)."""
+        return plain(
+            {
+                **plain(self.settings),
+                "agent": self.agent_config,
+                "optimizer": {"name": self.searcher.name, **plain(self.searcher.config)},
+                "env": self.env_kwargs,
+            }
+        )
+
+    def _claim(self) -> None:
+        """Check the folder against this run and record the job (under the folder's lock)."""
+        folder, root = self.folder, str(self.run_dir)
+        holds = folder.holds_run()
+        if holds and not self.resume:
+            if not is_slurm_requeue(self.run_dir):
+                raise ConfigError(
+                    f"run folder {root!r} already holds a run; continue it with "
+                    f"resume={root} (resume=True in Python) or give a new folder"
+                )
+            self.log(f"SLURM requeue of job {slurm_job_id()}: resuming {root}")
+            self.resume = True
+        if self.resume and not holds:
+            raise ConfigError(f"resume={root!r}: that folder holds no run to continue")
+        config = self.job_config()
+        job = folder.read_job() or {"config": config, "resumes": [], **self.job_extra}
+        changed = resume_changes(root, job["config"], config) if self.resume else {}
+        if changed:
+            self.log(f"resume applies {changed}")
+            job["resumes"].append({"changed": changed})
+        job["config"] = config
+        if slurm_job_id() is not None:
+            job[JOB_ID_KEY] = slurm_job_id()
+        folder.write_job(job)
 
     # ------------------------------------------------------------------ pieces
     def _make_agent(self) -> DualSAC:
@@ -186,14 +235,16 @@ class CoOptimization:
     def run(self) -> list[dict]:
         """Run (or continue) the co-optimisation; returns the iteration rows."""
         try:
-            if self.settings.torch_threads is not None:
-                th.set_num_threads(self.settings.torch_threads)
-            self.agent = self._make_agent()
-            try:
-                return self._run()
-            finally:
-                self.evaluator.close()
-                self.agent.env.close()
+            with self.folder.lock():
+                self._claim()
+                if self.settings.torch_threads is not None:
+                    th.set_num_threads(self.settings.torch_threads)
+                self.agent = self._make_agent()
+                try:
+                    return self._run()
+                finally:
+                    self.evaluator.close()
+                    self.agent.env.close()
         finally:
             self.tracker.close()
 
@@ -247,7 +298,13 @@ class CoOptimization:
         folder, state = latest
         completed = int(state["completed_iterations"])
         env = self.agent.get_env()
-        self.agent = DualSAC.load(folder / "model.zip", env=env, device=self.agent_config.device)
+        self.agent = DualSAC.load(
+            folder / "model.zip",
+            env=env,
+            device=self.agent_config.device,
+            trust=self.settings.trust,
+            train_freq=self.agent_config.train_freq,
+        )
         self.agent.load_replay_buffers(folder)
         self.searcher.load_state_dict(state["searcher"])
         rows, candidates = self.folder.read_tables(completed)

@@ -6,6 +6,9 @@ Layout (one Hydra output folder per run)::
     iterations.csv          one row per completed outer iteration (ITERATION_COLUMNS)
     candidates.csv          one row per evaluated candidate (CANDIDATE_COLUMNS)
     gait.json               the best morphology so far with its learned gait
+    job.json                the run's configuration (written before any work), its SLURM
+                            job id, and the overrides each resume applied
+    .lock                   held (``flock``) by the one process running or resuming the run
     checkpoints/latest.json points at the last complete checkpoint
     checkpoints/iter-NNNN/  model.zip, replay buffers, state.json
 
@@ -15,14 +18,18 @@ points to is on disk, so a run killed at any moment resumes from its last comple
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import fcntl
 import io
 import json
+import os
 import shutil
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from cpgquad.atomic import atomic_write
+from cpgquad.coopt.requeue import JOB_FILE
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
@@ -57,6 +64,7 @@ CANDIDATE_COLUMNS = [
 ]
 
 LATEST = "latest.json"
+LOCK = ".lock"
 
 
 def _table(columns: Sequence[str], rows: Sequence[dict]) -> str:
@@ -92,6 +100,56 @@ class RunFolder:
     @property
     def gait_json(self) -> Path:
         return self.root / "gait.json"
+
+    @property
+    def job_json(self) -> Path:
+        return self.root / JOB_FILE
+
+    def holds_run(self) -> bool:
+        """Whether a run was started here (its job record, a checkpoint or a table exists)."""
+        return any(
+            path.exists()
+            for path in (self.job_json, self.checkpoints / LATEST, self.iterations_csv)
+        )
+
+    def read_job(self) -> dict | None:
+        """The job record (``job.json``), or None if the run predates it or none started."""
+        if not self.job_json.exists():
+            return None
+        try:
+            job = json.loads(self.job_json.read_text())
+        except (OSError, ValueError) as err:
+            raise ConfigError(f"{str(self.job_json)!r} is unreadable ({err})") from None
+        if not isinstance(job, dict) or not isinstance(job.get("config"), dict):
+            raise ConfigError(f"{str(self.job_json)!r} holds no run configuration")
+        return job
+
+    def write_job(self, job: dict) -> None:
+        atomic_write(self.job_json, json.dumps(job, indent=2))
+
+    @contextlib.contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold the folder's exclusive lock; a second holder gets a :class:`ConfigError`.
+
+        The lock is an ``flock`` on ``.lock``: the kernel releases it when the process ends,
+        however it ends, so a killed run never leaves the folder locked.
+        """
+        self.root.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.root / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+                raise ConfigError(
+                    f"run folder {str(self.root)!r} is in use by another process (pid "
+                    f"{holder}); a run folder holds one run at a time: wait for it to end"
+                ) from None
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            yield
+        finally:
+            os.close(fd)
 
     def write_tables(self, iterations: Sequence[dict], candidates: Sequence[dict]) -> None:
         """Replace both CSV tables (atomically) with these rows."""

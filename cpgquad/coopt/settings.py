@@ -58,6 +58,7 @@ class CoOptSettings:
     training: TrainingConfig = field(default_factory=TrainingConfig)
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     torch_threads: int | None = 1  # intra-op threads of the networks; null: torch's default
+    trust: bool = False  # resume from a model.zip whose pickled entries would run code
 
     def __post_init__(self) -> None:
         require_whole("iterations", self.iterations)

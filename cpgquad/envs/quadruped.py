@@ -18,6 +18,8 @@ MiniStep = tuple[tuple[float, ...], tuple[float, ...], bool]
 """What :meth:`QuadrupedEnv.advance` returns: observation values, step terms, fallen."""
 STEP_TERMS = ("reward_forward", "reward_energy", "reward_alive", "energy", "mechanical_energy")
 """The per-step terms :meth:`QuadrupedEnv.advance` returns, in order; also ``info`` keys."""
+RESET_WORLD_EVERY = 32
+"""Morphology changes between two resets of the whole PyBullet world (memory stays flat)."""
 
 
 def check_action(action: Any, name: str) -> np.ndarray:
@@ -87,17 +89,19 @@ class QuadrupedEnv(gym.Env):
         self.observation_structure = OBSERVATION.structure
 
         self._client = pb.connect(pb.DIRECT)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.sim.dt, physicsClientId=self._client)
-        pb.setGravity(0, 0, self.sim.gravity, physicsClientId=self._client)
-        self._plane = self._load_plane()
+        self._plane = self._build_world()
         self._robot_id: int | None = None
+        self._bodies_removed = 0
         self._loaded_morphology: Morphology | None = None
         self._joints = list(range(len(LEG_NAMES)))
         self._xi = self.morphology.to_array()
         self._reset_state()
 
     # ------------------------------------------------------------------ set-up
-    def _load_plane(self) -> int:
+    def _build_world(self) -> int:
+        """Physics settings, gravity and the floor in an empty world; returns the floor's id."""
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.sim.dt, physicsClientId=self._client)
+        pb.setGravity(0, 0, self.sim.gravity, physicsClientId=self._client)
         shape = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=self._client)
         plane = pb.createMultiBody(0, shape, physicsClientId=self._client)
         pb.changeDynamics(
@@ -107,7 +111,14 @@ class QuadrupedEnv(gym.Env):
 
     def _load_robot(self) -> None:
         if self._robot_id is not None:
-            pb.removeBody(self._robot_id, physicsClientId=self._client)
+            # removeBody leaves ~18 KB per body behind in Bullet, an emptied world nothing; but
+            # emptying costs several loadURDFs, so it is done every RESET_WORLD_EVERY bodies
+            self._bodies_removed += 1
+            if self._bodies_removed % RESET_WORLD_EVERY == 0:
+                pb.resetSimulation(physicsClientId=self._client)
+                self._plane = self._build_world()
+            else:
+                pb.removeBody(self._robot_id, physicsClientId=self._client)
         path = write_urdf(self.morphology, self.robot, self._urdf_dir)
         self._robot_id = pb.loadURDF(
             str(path),

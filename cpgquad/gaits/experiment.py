@@ -69,6 +69,7 @@ class PolicyConfig:
 
     path: str | None = None
     network: str = "individual"
+    trust: bool = False  # allow a zip whose pickled entries would run code on loading
 
 
 @dataclass
@@ -164,7 +165,8 @@ def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morpho
         record = GaitRecord.load(path)
         evaluation = evaluate_gaits(evaluator, body, [record.phases], settings.steps)[0]
         return [GaitResult(record.name, record.phases, evaluation, source=str(path))]
-    model, network = _load_model(path, settings.torch_threads), settings.policy.network
+    model = _load_model(path, settings.torch_threads, settings.policy.trust)
+    network = settings.policy.network
     actions: list[np.ndarray] = []
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -178,22 +180,28 @@ def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morpho
     return [GaitResult("learned", phases, evaluation, source=str(path))]
 
 
-def _load_model(path: Path, threads: int):
+def _load_model(path: Path, threads: int, trust: bool):
     """A DualSAC (its zip holds ``pop_policy.pth``) or an SB3 SAC from ``path``, on the CPU
-    with ``threads`` torch threads."""
+    with ``threads`` torch threads, unpickling nothing from the zip unless ``trust``."""
     import torch as th
     from stable_baselines3 import SAC
 
-    from cpgquad.agents import DualSAC
+    from cpgquad.agents import DualSAC, ModelFileError, safe_load
 
     try:
         names = zipfile.ZipFile(path).namelist()
-    except zipfile.BadZipFile:
+    except (zipfile.BadZipFile, OSError):
         message = f"policy.path = {str(path)!r} is neither a model zip nor a gait.json"
         raise ConfigError(message) from None
-    cls = DualSAC if "pop_policy.pth" in names else SAC
     th.set_num_threads(threads)
-    model = cls.load(path, device="cpu")
+    try:
+        if "pop_policy.pth" in names:
+            model = DualSAC.load(path, device="cpu", trust=trust)
+        else:
+            model = safe_load(SAC, path, device="cpu", trust=trust)
+    except ModelFileError as err:
+        message = str(err).replace("trust=true", "policy.trust=true")
+        raise ModelFileError(f"policy.path: {message}") from None
     if model.action_space.shape != (4,) or model.observation_space.shape != (46,):
         raise ConfigError(f"policy.path = {str(path)!r} was not trained on env=cpg")
     return model
