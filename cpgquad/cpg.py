@@ -46,9 +46,10 @@ class CPGParams:
     def __post_init__(self) -> None:
         for name in ("f", "a_r", "a_x", "dt"):
             _require(name, getattr(self, name), lambda v: v > 0, "a finite number > 0")
-        for name in ("R", "mu"):
-            _require(name, getattr(self, name), lambda v: v >= 0, "a finite number >= 0")
-        _require("X", self.X, lambda v: True, "a finite number")
+        _require("mu", self.mu, lambda v: v >= 0, "a finite number >= 0")
+        # joint angles: no servo turns beyond half a turn either way
+        _require("R", self.R, lambda v: 0 <= v <= math.pi, "a finite number in [0, pi]")
+        _require("X", self.X, lambda v: abs(v) <= math.pi, "a finite number in [-pi, pi]")
         n = 1.0 / (self.f * self.dt)
         if abs(n - round(n)) > 1e-6:
             raise ConfigError(

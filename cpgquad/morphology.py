@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 
@@ -138,13 +139,22 @@ class Morphology:
     def from_array(
         cls, values: Iterable[float], bounds: MorphologyBounds | None = None
     ) -> Morphology:
-        """A morphology from 6 numbers in the paper's order (xi1..xi6)."""
-        try:
-            array = np.asarray(values, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
+        """A morphology from a flat sequence of 6 real numbers in the paper's order (xi1..xi6).
+
+        Nested sequences, strings and booleans are refused (a ``ConfigError`` naming them),
+        not flattened or parsed.
+        """
+        text = isinstance(values, str | bytes)
+        items = list(values) if isinstance(values, Iterable) and not text else None
+        reals = items is not None and all(
+            isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_) for v in items
+        )
+        if not reals:
             raise ConfigError(
-                f"Morphology: expected {_N} numbers ({_NAMES}), got {values!r}"
-            ) from None
+                f"Morphology: expected {_N} numbers, a flat sequence of reals ({_NAMES}), "
+                f"got {values!r}"
+            )
+        array = np.asarray(items, dtype=np.float64)
         if array.shape[0] != len(MORPHOLOGY_FIELDS):
             raise ConfigError(
                 f"Morphology: expected {_N} scale factors ({_NAMES}), "

@@ -25,7 +25,14 @@ from stable_baselines3 import SAC
 
 import cpgquad.urdf as urdf_module
 from cpgquad import CPG_ENV_ID, Morphology, RobotSpec
-from cpgquad.agents import DualSAC, ModelFileError, MorphologyPolicy, safe_load
+from cpgquad.agents import (
+    DualSAC,
+    DualSACConfig,
+    ModelFileError,
+    MorphologyPolicy,
+    SACConfig,
+    safe_load,
+)
 from cpgquad.config import make_coopt, register_all
 from cpgquad.coopt import (
     RESUME_OVERRIDES,
@@ -38,6 +45,8 @@ from cpgquad.coopt.job import resume_changes
 from cpgquad.envs import QuadrupedEnv, SimParams
 from cpgquad.envs.quadruped import RESET_WORLD_EVERY
 from cpgquad.errors import ConfigError
+from cpgquad.rollouts import CandidateEvaluator
+from cpgquad.rollouts.evaluator import available_cores
 from cpgquad.urdf import urdf_file_name, write_urdf
 
 register_all()
@@ -360,3 +369,41 @@ def test_resume_applies_and_records_allowed_overrides(run_copy):
     assert set(RESUME_OVERRIDES) >= {"iterations", "evaluation.workers"}
     with pytest.raises(ConfigError, match="can only extend"):
         resume_changes("run", {"iterations": 3}, {"iterations": 2})
+
+
+# ---------------------------------------------------------------------- bounded resources
+def test_too_many_workers_is_an_error_within_a_second():
+    started = time.monotonic()
+    with pytest.raises(ConfigError, match=r"evaluation.workers = 10000 exceeds the \d+ cores"):
+        CandidateEvaluator(workers=10000)
+    assert time.monotonic() - started < 1.0
+    CandidateEvaluator(workers=available_cores()).close()  # the cap itself is allowed
+
+
+def test_never_more_workers_than_candidates():
+    evaluator = CandidateEvaluator(horizon=1, workers=min(2, available_cores()))
+    try:
+        evaluator.evaluate(lambda obs: np.zeros((len(obs), 4)), [Morphology.nominal()])
+        assert len(evaluator._processes) == 1
+    finally:
+        evaluator.close()
+
+
+def test_buffer_capacities_are_checked_against_memory_at_full_size():
+    per_transition = (46 * 2 + 4 + 3) * 4  # float32 obs, next obs, action, reward/done/timeout
+    too_many = psutil.virtual_memory().total // per_transition
+    config = DualSACConfig(pop_buffer_size=int(too_many))
+    with pytest.raises(ConfigError, match=r"agent.pop_buffer_size = .* GiB when full \(396 bytes"):
+        config.build(make_env())
+    with pytest.raises(ConfigError, match=r"agent\.buffer_size"):
+        SACConfig(buffer_size=int(too_many) + 1).build(make_env())
+
+
+@pytest.mark.parametrize(
+    "values",
+    [[[1.0] * 6], "1.01.01.0", [1.0] * 5 + ["1.0"], [True] * 6, np.ones((1, 6)), 6, [1.0] * 7],
+)
+def test_morphology_from_array_takes_only_a_flat_sequence_of_6_reals(values):
+    with pytest.raises(ConfigError, match="Morphology: expected") as info:
+        Morphology.from_array(values)
+    assert "\n" not in str(info.value)

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+import psutil
+from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
 from cpgquad.atomic import atomic_write
@@ -17,6 +20,40 @@ _ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "
 def _arrays(buffer: ReplayBuffer) -> dict[str, np.ndarray]:
     # next_observations is absent with optimize_memory_usage=True
     return {name: getattr(buffer, name) for name in _ARRAYS if hasattr(buffer, name)}
+
+
+def transition_bytes(
+    observation_space: spaces.Space, action_space: spaces.Space, optimize_memory_usage: bool
+) -> int:
+    """Bytes one transition takes in an SB3 ``ReplayBuffer`` (observations, next observations
+    unless ``optimize_memory_usage``, action, and float32 reward, done and timeout)."""
+    obs = int(np.prod(observation_space.shape)) * np.dtype(observation_space.dtype).itemsize
+    action = int(np.prod(action_space.shape)) * np.dtype(action_space.dtype).itemsize
+    return obs * (1 if optimize_memory_usage else 2) + action + 3 * 4
+
+
+def check_capacity(
+    capacities: Mapping[str, int],
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    n_envs: int = 1,
+    optimize_memory_usage: bool = False,
+) -> None:
+    """Refuse buffer capacities whose full size exceeds this machine's memory.
+
+    The arrays are mapped lazily, so an oversized buffer would fail only when it fills up,
+    hours into a run (or at once, for sizes numpy cannot map): :class:`ConfigError` names the
+    keys, the size they need and the memory there is.
+    """
+    per = transition_bytes(observation_space, action_space, optimize_memory_usage) * n_envs
+    need = per * sum(capacities.values())
+    total = psutil.virtual_memory().total
+    if need > total:
+        keys = " + ".join(f"{k} = {v:g}" for k, v in capacities.items())
+        raise ConfigError(
+            f"{keys} transitions need {need / 2**30:.1f} GiB when full ({per} bytes each); "
+            f"this machine has {total / 2**30:.1f} GiB: lower them"
+        )
 
 
 def stored_size(buffer: ReplayBuffer) -> int:
@@ -46,7 +83,11 @@ def load_filled(buffer: ReplayBuffer, path: str | os.PathLike) -> None:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"replay buffer file {str(path)!r} does not exist")
-    with np.load(path) as data:
+    try:
+        data = np.load(path)
+    except (OSError, ValueError, EOFError) as err:
+        raise ConfigError(f"replay buffer file {str(path)!r} is unreadable ({err})") from None
+    with data:
         targets = _arrays(buffer)
         if set(targets) - set(data.files):
             raise ConfigError(

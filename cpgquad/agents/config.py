@@ -9,6 +9,7 @@ import gymnasium as gym
 from stable_baselines3 import SAC
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from cpgquad.agents.buffers import check_capacity
 from cpgquad.agents.dual_sac import DualSAC
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.errors import ConfigError
@@ -106,6 +107,8 @@ class SACConfig:
         verbose: int = 0,
     ) -> OffPolicyAlgorithm:
         """SB3 SAC with the Fig. 4 policy on ``env``."""
+        spaces = env.observation_space, env.action_space
+        check_capacity({"agent.buffer_size": self.buffer_size}, *spaces)
         return SAC(MorphologyPolicy, env, **self.learner_kwargs(seed, tensorboard_log, verbose))
 
 

@@ -22,7 +22,7 @@ from stable_baselines3.common.type_aliases import (
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
-from cpgquad.agents.buffers import load_filled, save_filled
+from cpgquad.agents.buffers import check_capacity, load_filled, save_filled
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.agents.safe_load import load_checked, load_options
 from cpgquad.agents.twin import TwinSAC, copy_first_half
@@ -146,6 +146,13 @@ class DualSAC(OffPolicyAlgorithm):
             self._setup_model()
 
     def _setup_model(self) -> None:
+        check_capacity(
+            {"agent.buffer_size": self.buffer_size, "agent.pop_buffer_size": self.pop_buffer_size},
+            self.observation_space,
+            self.action_space,
+            self.n_envs,
+            self.optimize_memory_usage,
+        )
         super()._setup_model()  # lr schedule, seeding, D_ind, the individual policy
         assert self.replay_buffer_class is not None
         if issubclass(self.replay_buffer_class, DictReplayBuffer):

@@ -91,6 +91,7 @@ class CoOptimization:
         self.settings = settings
         self.resume = resume
         self.job_extra = dict(job_extra or {})
+        self._latest: tuple[Path, dict] | None = None  # the checkpoint a resume starts from
         self.env_kwargs = dict(env_kwargs)
         sim = self.env_kwargs.setdefault("sim", SimParams())
         self.env_kwargs.setdefault("cpg", CPGParams(dt=sim.dt))  # the gait.json records it
@@ -150,6 +151,14 @@ class CoOptimization:
         job["config"] = config
         if slurm_job_id() is not None:
             job[JOB_ID_KEY] = slurm_job_id()
+        self._latest = None
+        if self.resume:
+            folder.clean()
+            self._latest = folder.latest_checkpoint()
+            if self._latest is None:
+                self.log(f"{root} has no checkpoint yet: starting again at iteration 0")
+            for warning in folder.restore(self._latest):
+                self.log(f"warning: {warning}")
         folder.write_job(job)
 
     # ------------------------------------------------------------------ pieces
@@ -272,7 +281,7 @@ class CoOptimization:
         folder.mkdir(parents=True, exist_ok=True)
         self.agent.save(folder / "model.zip")
         self.agent.save_replay_buffers(folder)
-        self.folder.write_tables(rows, candidates)
+        self.folder.write_tables(folder, rows, candidates)
         best = max(rows, key=lambda r: float(r["fitness"]))
         GaitRecord.create(
             Morphology.from_array([float(best[c]) for c in XI_COLUMNS], bounds=self.bounds),
@@ -280,7 +289,7 @@ class CoOptimization:
             cpg=self.evaluator.env_kwargs["cpg"],
             name=f"coopt_iteration_{best['iteration']}",
             metrics={k: float(best[k]) for k in ("fitness", "distance", "energy")},
-        ).save(self.folder.gait_json)
+        ).save(folder / self.folder.gait_json.name)
         self.folder.commit_checkpoint(
             iteration,
             {
@@ -292,7 +301,7 @@ class CoOptimization:
         )
 
     def _restore(self) -> tuple[int, list[dict], list[dict], Morphology]:
-        latest = self.folder.latest_checkpoint()
+        latest = self._latest
         if latest is None:
             return 0, [], [], self.initial[0]
         folder, state = latest
@@ -307,7 +316,7 @@ class CoOptimization:
         )
         self.agent.load_replay_buffers(folder)
         self.searcher.load_state_dict(state["searcher"])
-        rows, candidates = self.folder.read_tables(completed)
+        rows, candidates = self.folder.read_tables(folder)
         self.log(
             f"resuming {self.run_dir} after iteration {completed - 1} "
             f"({completed}/{self.total} done)"

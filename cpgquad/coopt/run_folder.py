@@ -10,10 +10,14 @@ Layout (one Hydra output folder per run)::
                             job id, and the overrides each resume applied
     .lock                   held (``flock``) by the one process running or resuming the run
     checkpoints/latest.json points at the last complete checkpoint
-    checkpoints/iter-NNNN/  model.zip, replay buffers, state.json
+    checkpoints/iter-NNNN/  model.zip, replay buffers, copies of the tables, gait.json and
+                            optuna.journal, and state.json (with every other file's checksum)
 
 Every file is replaced atomically, and the checkpoint pointer moves only after everything it
 points to is on disk, so a run killed at any moment resumes from its last completed iteration.
+The tables, ``gait.json`` and the journal in the run folder are copies of the checkpoint's:
+on resume (:meth:`RunFolder.restore`) the checkpoint's files are checked against their
+checksums, and a run-folder copy that differs from the checkpoint's is put back from it.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import fcntl
+import hashlib
 import io
 import json
 import os
@@ -33,6 +38,7 @@ from cpgquad.coopt.requeue import JOB_FILE
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
+from cpgquad.search.study import JOURNAL
 
 ITERATION_COLUMNS = [
     "iteration",  # 0-based outer iteration (Algorithm 1, line 2)
@@ -65,6 +71,36 @@ CANDIDATE_COLUMNS = [
 
 LATEST = "latest.json"
 LOCK = ".lock"
+STATE = "state.json"
+TABLES = ("iterations.csv", "candidates.csv")
+PUBLISHED = (*TABLES, "gait.json")
+"""Files a checkpoint holds and the run folder shows a copy of."""
+
+
+def digest(path: Path) -> str:
+    """The SHA-256 of a file's bytes."""
+    sha = hashlib.sha256()
+    with path.open("rb") as handle:
+        while chunk := handle.read(1 << 20):
+            sha.update(chunk)
+    return sha.hexdigest()
+
+
+def _copy(source: Path, target: Path) -> None:
+    atomic_write(target, lambda handle: handle.write(source.read_bytes()))
+
+
+def _journal_is_whole(path: Path) -> bool:
+    """Whether every line of an Optuna journal is a whole JSON record."""
+    text = path.read_bytes()
+    if text and not text.endswith(b"\n"):
+        return False
+    try:
+        for line in text.splitlines():
+            json.loads(line)
+    except ValueError:
+        return False
+    return True
 
 
 def _table(columns: Sequence[str], rows: Sequence[dict]) -> str:
@@ -151,26 +187,39 @@ class RunFolder:
         finally:
             os.close(fd)
 
-    def write_tables(self, iterations: Sequence[dict], candidates: Sequence[dict]) -> None:
-        """Replace both CSV tables (atomically) with these rows."""
-        atomic_write(self.candidates_csv, _table(CANDIDATE_COLUMNS, candidates))
-        atomic_write(self.iterations_csv, _table(ITERATION_COLUMNS, iterations))
+    def write_tables(
+        self, folder: Path, iterations: Sequence[dict], candidates: Sequence[dict]
+    ) -> None:
+        """Write both CSV tables (atomically) into the checkpoint ``folder``."""
+        atomic_write(folder / TABLES[1], _table(CANDIDATE_COLUMNS, candidates))
+        atomic_write(folder / TABLES[0], _table(ITERATION_COLUMNS, iterations))
 
-    def read_tables(self, completed: int) -> tuple[list[dict], list[dict]]:
-        """The rows of the first ``completed`` iterations (later rows of a crash are dropped)."""
-        return tuple(  # type: ignore[return-value]
-            [row for row in _read(path) if int(row["iteration"]) < completed]
-            for path in (self.iterations_csv, self.candidates_csv)
-        )
+    def read_tables(self, folder: Path) -> tuple[list[dict], list[dict]]:
+        """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`)."""
+        return _read(folder / TABLES[0]), _read(folder / TABLES[1])
 
     def checkpoint_dir(self, iteration: int) -> Path:
         return self.checkpoints / f"iter-{iteration:04d}"
 
     def commit_checkpoint(self, iteration: int, state: dict) -> None:
-        """Publish ``checkpoint_dir(iteration)`` (already filled) as the latest; drop older ones."""
+        """Publish ``checkpoint_dir(iteration)`` (already filled) as the latest; drop older ones.
+
+        The journal is copied in, every file's checksum recorded in ``state.json``, the
+        pointer moved, and then the tables and ``gait.json`` copied out to the run folder.
+        """
         folder = self.checkpoint_dir(iteration)
-        atomic_write(folder / "state.json", json.dumps(state, indent=2))
+        journal = self.root / JOURNAL
+        if journal.exists():
+            _copy(journal, folder / JOURNAL)
+        files = {
+            str(path.relative_to(folder)): digest(path)
+            for path in sorted(folder.rglob("*"))
+            if path.is_file() and path.name != STATE and not path.name.endswith(".tmp")
+        }
+        atomic_write(folder / STATE, json.dumps({**state, "files": files}, indent=2))
         atomic_write(self.checkpoints / LATEST, json.dumps({"folder": folder.name}))
+        for name in PUBLISHED:
+            _copy(folder / name, self.root / name)
         for old in self.checkpoints.glob("iter-*"):
             if old.name != folder.name:
                 shutil.rmtree(old, ignore_errors=True)
@@ -182,7 +231,76 @@ class RunFolder:
             return None
         try:
             folder = self.checkpoints / json.loads(pointer.read_text())["folder"]
-            state = json.loads((folder / "state.json").read_text())
-        except (OSError, ValueError, KeyError) as err:
+            state = json.loads((folder / STATE).read_text())
+        except (OSError, ValueError, KeyError, TypeError) as err:
             raise ConfigError(f"checkpoint in {self.checkpoints} is unreadable: {err}") from None
+        if not isinstance(state, dict):
+            raise ConfigError(f"{str(folder / STATE)!r} holds no checkpoint state")
         return folder, state
+
+    def clean(self) -> None:
+        """Remove what a killed process leaves: temporary files, Optuna's journal lock and
+        unpublished checkpoints (call it holding :meth:`lock`)."""
+        pointer = self.checkpoints / LATEST
+        latest = json.loads(pointer.read_text()).get("folder") if pointer.exists() else None
+        for tmp in (*self.root.glob(".*.tmp"), *self.checkpoints.rglob(".*.tmp")):
+            tmp.unlink(missing_ok=True)
+        # Optuna's journal lock (a symlink); the folder's lock says no one else writes there
+        (self.root / f"{JOURNAL}.lock").unlink(missing_ok=True)
+        for folder in self.checkpoints.glob("iter-*"):
+            if folder.name != latest:
+                shutil.rmtree(folder, ignore_errors=True)
+
+    def restore(self, latest: tuple[Path, dict] | None) -> list[str]:
+        """Check the checkpoint and make the run folder's copies match it; returns warnings.
+
+        Without a checkpoint (a run stopped in its first iteration) the tables, ``gait.json``
+        and the journal are removed: the run restarts at iteration 0. A checkpoint file that
+        is missing or fails its checksum, or a state that does not fit the tables, cannot be
+        repaired: :class:`ConfigError` names the file.
+        """
+        warnings: list[str] = []
+        if latest is None:
+            for name in (*PUBLISHED, JOURNAL):
+                (self.root / name).unlink(missing_ok=True)
+            return warnings
+        folder, state = latest
+        state_file = str(folder / STATE)
+        completed = state.get("completed_iterations")
+        total = state.get("total_iterations")
+        if (
+            not isinstance(completed, int)
+            or not isinstance(total, int)
+            or not 1 <= completed <= total
+            or folder.name != self.checkpoint_dir(completed - 1).name
+        ):
+            raise ConfigError(
+                f"{state_file!r}: completed_iterations = {completed!r} does not fit "
+                f"{folder.name} and total_iterations = {total!r}; the checkpoint is damaged"
+            )
+        for name, expected in (state.get("files") or {}).items():
+            path = folder / name
+            if not path.is_file() or digest(path) != expected:
+                raise ConfigError(
+                    f"{str(path)!r} is missing or does not match its checksum in {state_file!r};"
+                    " the checkpoint cannot be used: restore the file or start a new run"
+                )
+        rows = len(_read(folder / TABLES[0]))
+        if rows != completed:
+            raise ConfigError(
+                f"{str(folder / TABLES[0])!r} holds {rows} rows, {state_file!r} says "
+                f"{completed} iterations finished; the checkpoint is damaged"
+            )
+        for name in PUBLISHED:
+            copy, shown = folder / name, self.root / name
+            if copy.is_file() and (not shown.is_file() or digest(shown) != digest(copy)):
+                _copy(copy, shown)
+                warnings.append(f"{shown} did not match checkpoint {folder.name}: restored")
+        journal, saved = self.root / JOURNAL, folder / JOURNAL
+        if journal.is_file() and not _journal_is_whole(journal):
+            warnings.append(f"{journal} was torn or truncated: rebuilt from {folder.name}")
+        if saved.is_file():
+            _copy(saved, journal)  # drops the partial search being repeated, if any
+        else:
+            journal.unlink(missing_ok=True)
+        return warnings

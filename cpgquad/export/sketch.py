@@ -61,6 +61,8 @@ def export_sketch(
     """
     sketch_name = name or record.name
     files = render_sketch(record, mode, sketch_name, calibration, robot)
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ExportError(f"out = {str(out)!r} is a file; give a folder for the sketch")
     folder = Path(out) / sketch_name
     folder.mkdir(parents=True, exist_ok=True)
     for file_name, text in files.items():

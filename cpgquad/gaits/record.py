@@ -91,24 +91,55 @@ class GaitRecord:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> GaitRecord:
-        """Read a ``gait.json``; a missing or malformed file raises ``ValueError`` naming it."""
+        """Read a ``gait.json``; a missing or malformed file raises ``ConfigError`` naming it.
+
+        Checked: the ``format``, the morphology, 4 finite phases, the CPG constants, and that
+        ``joint_targets`` is the cycle those phases and that CPG produce (a file without it
+        gets it rebuilt), so a played table is never one the record does not describe.
+        """
         path = Path(path)
         try:
             data = json.loads(path.read_text())
+            if not isinstance(data, dict):
+                raise TypeError("the file holds no JSON object")
+            if data.get("format") != GAIT_FILE_FORMAT:
+                raise ConfigError(
+                    f"gait file {str(path)!r}: format = {data.get('format')!r}; "
+                    f"allowed: {GAIT_FILE_FORMAT!r}"
+                )
+            phases = tuple(float(p) for p in data["phases"])
+            if len(phases) != 4 or not all(math.isfinite(p) for p in phases):
+                raise ConfigError(
+                    f"gait file {str(path)!r}: 'phases' must hold 4 finite numbers, "
+                    f"got {data['phases']!r}"
+                )
+            params = CPGParams(**data["cpg"])
+            expected = steady_cycle(params, phases)
+            table = data.get("joint_targets")
+            if table is not None:
+                given = np.asarray(table, dtype=float)
+                if given.shape != expected.shape or not np.allclose(given, expected, atol=1e-9):
+                    raise ConfigError(
+                        f"gait file {str(path)!r}: 'joint_targets' is not the cycle its phases "
+                        f"and CPG constants produce (shape {given.shape}, expected "
+                        f"{expected.shape}); remove the key to have it rebuilt"
+                    )
             record = cls(
                 morphology=Morphology.from_dict(data["morphology"]),
-                phases=tuple(float(p) for p in data["phases"]),  # type: ignore[arg-type]
-                cpg=CPGParams(**data["cpg"]),
+                phases=phases,  # type: ignore[arg-type]
+                cpg=params,
                 name=str(data.get("name", path.stem)),
-                joint_targets=tuple(tuple(float(v) for v in row) for row in data["joint_targets"]),
+                joint_targets=tuple(tuple(float(v) for v in row) for row in expected),
                 metrics=dict(data.get("metrics", {})),
             )
         except FileNotFoundError:
             raise ConfigError(f"gait file {str(path)!r} does not exist") from None
-        except (json.JSONDecodeError, KeyError, TypeError) as err:
+        except ConfigError as err:
+            if str(path) in str(err):
+                raise
+            raise ConfigError(f"gait file {str(path)!r}: {err}") from None
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError, OSError) as err:
             raise ConfigError(
                 f"gait file {str(path)!r} is not a valid {GAIT_FILE_FORMAT} file: {err}"
             ) from None
-        if len(record.phases) != 4:
-            raise ConfigError(f"gait file {str(path)!r}: 'phases' must hold 4 numbers")
         return record

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -77,6 +78,13 @@ def _worker(connection, env_kwargs: dict[str, Any]) -> None:
         connection.close()
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity, e.g. a SLURM allocation)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 @dataclass
 class CandidateEvaluator:
     """Evaluate morphologies with a policy over ``horizon`` RL steps of the CPG env.
@@ -96,22 +104,30 @@ class CandidateEvaluator:
         if not 0.0 < self.discount <= 1.0:
             raise ConfigError(f"evaluation.discount = {self.discount!r} must be in (0, 1]")
         require_whole("evaluation.workers", self.workers, 0)
+        cores = available_cores()
+        if self.workers > cores:
+            raise ConfigError(
+                f"evaluation.workers = {self.workers} exceeds the {cores} cores this process "
+                f"may use; allowed: 0 (in this process) to {cores}"
+            )
         self._local: EnvBatch | None = None
         self._pipes: list = []
         self._processes: list = []
 
-    def _start(self) -> None:
+    def _start(self, count: int) -> None:
+        """Make sure min(workers, ``count``) workers run (never more workers than candidates)."""
         if self.workers == 0:
             self._local = self._local or EnvBatch(self.env_kwargs)
             return
-        if self._processes:
+        missing = min(self.workers, count) - len(self._processes)
+        if missing <= 0:
             return
         context = mp.get_context("spawn")  # no fork: the parent holds torch threads and PyBullet
         if mp.get_start_method(allow_none=True) not in (None, "spawn", "fork", "forkserver"):
             # Inside joblib's loky workers (Hydra's joblib launcher) the default start method is
             # "loky"; a spawned child restores the parent's default and cannot find that one.
             mp.set_start_method("spawn", force=True)
-        for _ in range(self.workers):
+        for _ in range(missing):
             parent, child = context.Pipe()
             process = context.Process(target=_worker, args=(child, self.env_kwargs), daemon=True)
             process.start()
@@ -136,8 +152,8 @@ class CandidateEvaluator:
         """One deterministic rollout per morphology (``horizon`` RL steps unless given)."""
         if not morphologies:
             return []
-        self._start()
         count = len(morphologies)
+        self._start(count)
         parts = 1 if self._local is not None else min(self.workers, count)
         splits = np.array_split(np.arange(count), parts)
         xis = [m.to_array() for m in morphologies]
