@@ -11,6 +11,7 @@ import shutil
 import stat
 import time
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -406,4 +407,110 @@ def test_buffer_capacities_are_checked_against_memory_at_full_size():
 def test_morphology_from_array_takes_only_a_flat_sequence_of_6_reals(values):
     with pytest.raises(ConfigError, match="Morphology: expected") as info:
         Morphology.from_array(values)
+    assert "\n" not in str(info.value)
+
+
+# ---------------------------------------------------------------------- corruption -> outcome
+def outputs(folder: Path) -> dict[str, str]:
+    """What a run shows: its tables (without wall time) and gait.json."""
+    shown = {name: (folder / name).read_text() for name in ("candidates.csv", "gait.json")}
+    lines = (folder / "iterations.csv").read_text().splitlines()
+    wall = lines[0].split(",").index("wall_time")
+    shown["iterations.csv"] = "\n".join(
+        ",".join(v for k, v in enumerate(line.split(",")) if k != wall) for line in lines
+    )
+    return shown
+
+
+def checkpoint_of(folder: Path) -> Path:
+    return (
+        folder
+        / "checkpoints"
+        / json.loads((folder / "checkpoints/latest.json").read_text())["folder"]
+    )
+
+
+def cut_in_half(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def edit_first_fitness(path: Path) -> None:
+    lines = path.read_text().splitlines(keepends=True)
+    column = lines[0].split(",").index("fitness")
+    cells = lines[1].split(",")
+    cells[column] = "999.0"
+    lines[1] = ",".join(cells)
+    path.write_text("".join(lines))
+
+
+def tear_last_line(path: Path) -> None:
+    with path.open("a") as handle:
+        handle.write('{"op_code": 5, "worker_id": "x", "trial_id": 3, "par')
+
+
+def state_says(key: str, value) -> Callable[[Path], None]:
+    def change(folder: Path) -> None:
+        path = checkpoint_of(folder) / "state.json"
+        path.write_text(json.dumps({**json.loads(path.read_text()), key: value}))
+
+    return change
+
+
+REPAIRED = [
+    ("iterations.csv removed", lambda f: (f / "iterations.csv").unlink()),
+    ("iterations.csv cut mid-line", lambda f: cut_in_half(f / "iterations.csv")),
+    ("candidates.csv cut", lambda f: cut_in_half(f / "candidates.csv")),
+    ("candidates.csv removed", lambda f: (f / "candidates.csv").unlink()),
+    ("a fitness edited in iterations.csv", lambda f: edit_first_fitness(f / "iterations.csv")),
+    ("a fitness edited in candidates.csv", lambda f: edit_first_fitness(f / "candidates.csv")),
+    ("gait.json removed", lambda f: (f / "gait.json").unlink()),
+    ("gait.json cut", lambda f: cut_in_half(f / "gait.json")),
+    ("journal with a torn last line", lambda f: tear_last_line(f / "optuna.journal")),
+    ("journal cut in half", lambda f: cut_in_half(f / "optuna.journal")),
+    ("journal removed", lambda f: (f / "optuna.journal").unlink()),
+    ("stale temporary files", lambda f: (f / ".gait.json.x1.tmp").write_text("partial")),
+    ("a stale Optuna journal lock", lambda f: os.symlink("nowhere", f / "optuna.journal.lock")),
+]
+REFUSED = [
+    ("completed_iterations = 99", state_says("completed_iterations", 99), r"state\.json"),
+    ("completed_iterations = 2", state_says("completed_iterations", 2), r"state\.json"),
+    ("model.zip cut", lambda f: cut_in_half(checkpoint_of(f) / "model.zip"), r"model\.zip"),
+    (
+        "a replay buffer cut",
+        lambda f: cut_in_half(next(checkpoint_of(f).glob("*.npz"))),
+        r"replay_buffer\.npz",
+    ),
+    (
+        "the checkpoint's table edited",
+        lambda f: edit_first_fitness(checkpoint_of(f) / "iterations.csv"),
+        r"iter-0002/iterations\.csv",
+    ),
+    ("latest.json garbage", lambda f: (f / "checkpoints/latest.json").write_text("{"), "latest"),
+    ("job.json garbage", lambda f: (f / "job.json").write_text("[1"), r"job\.json"),
+]
+
+
+@pytest.mark.parametrize(("case", "damage"), REPAIRED, ids=[c for c, _ in REPAIRED])
+def test_damage_the_checkpoint_can_undo_is_repaired_exactly(finished_run, run_copy, case, damage):
+    damage(run_copy)
+    lines: list[str] = []
+    smoke_run(run_copy, resume=True, log=lines.append).run()
+    assert outputs(run_copy) == outputs(finished_run)
+    journal = (run_copy / "optuna.journal").read_bytes()
+    assert journal == (finished_run / "optuna.journal").read_bytes()
+    assert not list(run_copy.glob(".*.tmp")) and not (run_copy / "optuna.journal.lock").exists()
+    warnings = [line for line in lines if line.startswith("warning:")]
+    assert all("\n" not in w for w in warnings)
+    if "removed" in case or "cut" in case or "edited" in case or "torn" in case:
+        assert warnings, "a repair is reported"
+
+
+@pytest.mark.parametrize(("case", "damage", "names"), REFUSED, ids=[c for c, *_ in REFUSED])
+def test_damage_the_checkpoint_cannot_undo_is_refused_naming_the_file(
+    run_copy, case, damage, names
+):
+    damage(run_copy)
+    with pytest.raises(ConfigError, match=names) as info:
+        smoke_run(run_copy, resume=True).run()
     assert "\n" not in str(info.value)

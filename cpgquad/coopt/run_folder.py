@@ -229,24 +229,30 @@ class RunFolder:
         pointer = self.checkpoints / LATEST
         if not pointer.exists():
             return None
+        path = pointer
         try:
-            folder = self.checkpoints / json.loads(pointer.read_text())["folder"]
-            state = json.loads((folder / STATE).read_text())
+            folder = self.checkpoints / str(json.loads(pointer.read_text())["folder"])
+            path = folder / STATE
+            state = json.loads(path.read_text())
         except (OSError, ValueError, KeyError, TypeError) as err:
-            raise ConfigError(f"checkpoint in {self.checkpoints} is unreadable: {err}") from None
+            message = " ".join(str(err).split())
+            raise ConfigError(f"checkpoint file {str(path)!r} is unreadable ({message})") from None
         if not isinstance(state, dict):
-            raise ConfigError(f"{str(folder / STATE)!r} holds no checkpoint state")
+            raise ConfigError(f"{str(path)!r} holds no checkpoint state")
         return folder, state
 
     def clean(self) -> None:
         """Remove what a killed process leaves: temporary files, Optuna's journal lock and
         unpublished checkpoints (call it holding :meth:`lock`)."""
-        pointer = self.checkpoints / LATEST
-        latest = json.loads(pointer.read_text()).get("folder") if pointer.exists() else None
         for tmp in (*self.root.glob(".*.tmp"), *self.checkpoints.rglob(".*.tmp")):
             tmp.unlink(missing_ok=True)
         # Optuna's journal lock (a symlink); the folder's lock says no one else writes there
         (self.root / f"{JOURNAL}.lock").unlink(missing_ok=True)
+        pointer = self.checkpoints / LATEST
+        try:
+            latest = json.loads(pointer.read_text())["folder"] if pointer.exists() else None
+        except (OSError, ValueError, KeyError, TypeError):
+            return  # latest_checkpoint names the damage; nothing is removed on a guess
         for folder in self.checkpoints.glob("iter-*"):
             if folder.name != latest:
                 shutil.rmtree(folder, ignore_errors=True)
@@ -297,10 +303,13 @@ class RunFolder:
                 _copy(copy, shown)
                 warnings.append(f"{shown} did not match checkpoint {folder.name}: restored")
         journal, saved = self.root / JOURNAL, folder / JOURNAL
-        if journal.is_file() and not _journal_is_whole(journal):
-            warnings.append(f"{journal} was torn or truncated: rebuilt from {folder.name}")
         if saved.is_file():
-            _copy(saved, journal)  # drops the partial search being repeated, if any
+            # what the journal holds past the checkpoint is the search being repeated
+            whole = journal.is_file() and _journal_is_whole(journal)
+            if not whole or not journal.read_bytes().startswith(saved.read_bytes()):
+                warnings.append(f"{journal} was missing, torn or truncated: rebuilt from "
+                                f"checkpoint {folder.name}")  # fmt: skip
+            _copy(saved, journal)
         else:
             journal.unlink(missing_ok=True)
         return warnings
