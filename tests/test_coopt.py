@@ -15,6 +15,7 @@ from hydra import compose, initialize_config_module
 
 from cpgquad.config import make_coopt, register_all
 from cpgquad.gaits import GaitRecord
+from cpgquad.morphology import MORPHOLOGY_FIELDS
 from cpgquad.search import searchers
 
 SMOKE = ["experiment=smoke", "iterations=4"]  # 2 hand-set + 4 searched bodies
@@ -89,6 +90,63 @@ def test_smoke_run_writes_the_documented_files(smoke_run):
     assert pointer == {"folder": "iter-0005"}
     assert sorted(p.name for p in (smoke_run / "checkpoints").iterdir()) == [
         "iter-0005", "latest.json"]  # fmt: skip
+
+
+def _summary(run_dir: Path) -> list[str]:
+    """The lines after "done:" in the run's log (Hydra's ``coopt.log``), without the prefix."""
+    lines = [line.split(" - ", 1)[-1] for line in (run_dir / "coopt.log").read_text().splitlines()]
+    return lines[next(i for i, line in enumerate(lines) if line.startswith("done: ")) :]
+
+
+def _command(summary: list[str], label: str) -> list[str]:
+    (line,) = [line for line in summary if line.strip().startswith(label)]
+    return line.split(":", 1)[1].split()
+
+
+def test_the_run_ends_with_the_best_body_and_next_commands_that_work(smoke_run):
+    summary = _summary(smoke_run)
+    rows = table(smoke_run / "iterations.csv")
+    best = max(rows, key=lambda r: float(r["fitness"]))
+    assert summary[0].startswith(f"done: {len(rows)} iterations in ")
+    assert f"best body: iteration {best['iteration']}," in summary[1]
+    assert f"fitness {float(best['fitness']):.2f}," in summary[1]
+    assert summary[2].startswith(f"run folder: {smoke_run} ")
+    gaits = _command(summary, "gait study")
+    assert gaits[:3] == ["cpgquad-gaits", "mode=pso", "cpg=paper"]
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        body = compose(config_name="gaits", overrides=gaits[1:]).morphology
+    xi = [body[name] for name in MORPHOLOGY_FIELDS]
+    assert xi == pytest.approx([float(best[f"xi{k}"]) for k in range(1, 7)], abs=5e-4)
+    export = _command(summary, "Arduino sketch")
+    assert export[:2] == ["cpgquad-export", f"source={smoke_run}"]
+    assert "(refused unless the run used cpg=mg90s)" in " ".join(export)  # smoke: the paper's CPG
+    notebook = _command(summary, "analysis notebook")
+    assert notebook[0] == "papermill" and notebook[-2:] == ["RUN_FOLDER", str(smoke_run)]
+    assert _command(summary, "searched bodies") == [
+        "optuna-dashboard", str(smoke_run / "optuna.journal")]  # fmt: skip
+
+
+def test_main_job_uses_the_servo_cpg_and_its_gait_goes_to_the_export(tmp_path):
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        quick = compose(config_name="coopt", overrides=["experiment=quick"])
+        mg90s = compose(config_name="coopt", overrides=["cpg=mg90s"])
+        default = compose(config_name="coopt")
+    assert quick.cpg == mg90s.cpg and quick.cpg.f == 4.0
+    assert default.cpg.f == 10.0  # the library's default stays the paper's
+    folder = tmp_path / "run"
+    run = coopt(*SMOKE, "iterations=1", "cpg=mg90s", f"hydra.run.dir={folder}", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-3000:]
+    export = _command(_summary(folder), "Arduino sketch")
+    assert export == ["cpgquad-export", f"source={folder}", "out=arduino"]
+    script = shutil.which("cpgquad-export")
+    sketch = subprocess.run(
+        [script, *export[1:]], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert sketch.returncode == 0, sketch.stderr[-2000:]
+    (ino,) = (tmp_path / "arduino").glob("*/*.ino")
+    assert sketch.stdout.strip().endswith(str(ino.name))
 
 
 def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):

@@ -7,14 +7,14 @@ by hand: the 20 ms frame, the calibration formula applied to the gait's joint ta
 recorded cycle, or ``cpgquad.cpg.CPG`` started from rest for the CPG mode), and the phase
 offsets between legs that the gait asks for.
 
-These tests need the packages in ``.ci/apt-packages.txt`` and fail without them.
+These tests need the packages in ``.ci/apt-packages.txt``; without them each fails with one line
+saying what to install (``tests/conftest.py``).
 """
 
 from __future__ import annotations
 
 import math
 import re
-import shutil
 import subprocess
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -39,6 +39,8 @@ REPO = Path(__file__).resolve().parents[1]
 HARNESS_SOURCE = REPO / "tests" / "avr" / "pin_trace.c"
 EXAMPLE_GAIT = REPO / "arduino" / "trot_nominal.gait.json"
 MG90S_YAML = REPO / "cpgquad" / "conf" / "hardware" / "mg90s.yaml"
+
+pytestmark = pytest.mark.avr_toolchain
 
 F_CPU = 16_000_000
 CYCLES_PER_US = F_CPU / 1e6
@@ -341,9 +343,3 @@ def test_a_build_too_big_for_the_board_is_refused(run: Run, board: BoardSpec, wh
     used = run.build.flash_bytes if what == "flash" else run.build.ram_bytes
     with pytest.raises(ExportError, match=rf"needs {used} bytes of {what}"):
         check_fits(run.build, replace(_test_hardware(), board=board))
-
-
-def test_toolchain_is_present():
-    """CI installs these; a missing tool is a failure, not a skip."""
-    for tool in ("arduino-builder", "avr-gcc", "avr-size", "cc", "pkg-config"):
-        assert shutil.which(tool), f"{tool} missing: apt-get install $(cat .ci/apt-packages.txt)"

@@ -99,6 +99,7 @@ def test_gait_faster_than_the_servo_is_refused(mode: str, tmp_path: Path):
     # The samples straddle the fastest instant by at most half a step; 0.01: 4 printed digits.
     assert peak * math.cos(half_step) - 0.01 <= speed <= peak + 0.01
     assert f"{MG90S_SPEED} rad/s" in message and "robot.servo_max_velocity" in message
+    assert "cpg=mg90s" in message  # the setting that makes it feasible
     assert not any(tmp_path.iterdir())
 
 

@@ -72,7 +72,8 @@ def check_servo_limits(
         raise ExportError(
             f"{what} asks leg {LEG_NAMES[leg]} for {speed[step, leg]:.4g} rad/s at step {step}, "
             f"beyond the servo's {robot.servo_max_velocity} rad/s (robot.servo_max_velocity); "
-            f"lower the CPG frequency f or amplitude R"
+            f"record the gait with cpg=mg90s (f = 4 Hz, within the servo), e.g. cpgquad-coopt "
+            f"experiment=quick or cpgquad-gaits cpg=mg90s, or lower cpg.f or cpg.R"
         )
 
 
