@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import io
 import math
 
 import gymnasium as gym
@@ -11,7 +12,7 @@ import psutil
 import pytest
 import torch as th
 from stable_baselines3 import SAC
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from stable_baselines3.common.logger import Logger
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -221,6 +222,32 @@ def test_replay_buffers_round_trip_and_store_only_the_filled_part(tmp_path) -> N
     stored_fraction = model.pop_replay_buffer.size() / model.pop_replay_buffer.buffer_size
     pop_file = next(tmp_path.glob("pop_*.npz"))
     assert pop_file.stat().st_size < 2 * stored_fraction * capacity_bytes
+
+
+def test_sb3_checkpoint_callback_saves_both_buffers_and_load_replay_buffer_restores_them(
+    tmp_path,
+) -> None:
+    """What CheckpointCallback(save_replay_buffer=True) and rl-zoo call keeps D_pop too."""
+    model = make_model()
+    model.learn(20)
+    model.start_morphology(OTHER_BODY)  # D_ind now holds only OTHER_BODY, D_pop both bodies
+    checkpoints = CheckpointCallback(15, str(tmp_path), save_replay_buffer=True)
+    model.learn(15, callback=checkpoints, reset_num_timesteps=False)
+    (saved,) = tmp_path.glob("*replay_buffer*")
+    fresh = make_model(seed=1)
+    fresh.load_replay_buffer(saved)
+    for kept, loaded in (
+        (model.pop_replay_buffer, fresh.pop_replay_buffer),
+        (model.replay_buffer, fresh.replay_buffer),
+    ):
+        # SB3 calls the callback after env.step and before storing that step's transition
+        n = loaded.size()
+        assert n == kept.size() - 1
+        for name in BUFFER_ARRAYS:
+            np.testing.assert_array_equal(getattr(loaded, name)[:n], getattr(kept, name)[:n])
+    assert fresh.pop_replay_buffer.size() == 34 and fresh.replay_buffer.size() == 14
+    with pytest.raises(TypeError, match="two replay buffers"):
+        model.save_replay_buffer(io.BytesIO())
 
 
 def test_a_wrapped_ring_buffer_loads_oldest_first_into_a_larger_one(tmp_path) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar, Literal, TypeVar
@@ -421,6 +423,21 @@ class DualSAC(OffPolicyAlgorithm):
         load_filled(self.pop_replay_buffer, Path(directory) / POP_BUFFER_FILE)
         load_filled(self.replay_buffer, Path(directory) / IND_BUFFER_FILE)
 
+    def save_replay_buffer(self, path: str | Path | io.BufferedIOBase) -> None:
+        """SB3's call (``CheckpointCallback(save_replay_buffer=True)``, rl-zoo): both D_ind and
+        D_pop, written as :meth:`save_replay_buffers` does into the folder ``path``."""
+        self.save_replay_buffers(_buffer_folder(path, mkdir=True))
+
+    def load_replay_buffer(
+        self, path: str | Path | io.BufferedIOBase, truncate_last_traj: bool = True
+    ) -> None:
+        """Restore D_ind and D_pop from a folder written by :meth:`save_replay_buffer`.
+
+        ``truncate_last_traj`` is SB3's option for HER buffers; DualSAC's buffers are plain
+        ``ReplayBuffer``s, so it has nothing to do.
+        """
+        self.load_replay_buffers(_buffer_folder(path, mkdir=False))
+
     def get_parameters(self) -> dict[str, dict]:
         # the modules' parameters are views of the stacked tensors; clone them so that each
         # network's file holds that network only
@@ -448,3 +465,20 @@ class DualSAC(OffPolicyAlgorithm):
             state_dicts.append("ent_coef_optimizer")
             return state_dicts, ["log_ent_coef"]
         return state_dicts, ["ent_coef_tensor"]
+
+
+def _buffer_folder(path: str | Path | io.BufferedIOBase, mkdir: bool) -> Path:
+    """The folder of both buffers; a file object cannot hold two, so it is refused."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(
+            f"DualSAC keeps two replay buffers (D_ind and D_pop) and writes them into a folder; "
+            f"give a path, not {type(path).__name__}"
+        )
+    folder = Path(path)
+    if mkdir:
+        folder.mkdir(parents=True, exist_ok=True)
+    elif not folder.is_dir():
+        raise FileNotFoundError(
+            f"{folder} is not a DualSAC replay-buffer folder (save_replay_buffer writes one)"
+        )
+    return folder
