@@ -1,6 +1,9 @@
 """The registered envs: API checkers, observation layout, eq 24, bad input, seeding, leaks."""
 
 import math
+import shutil
+import subprocess
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -160,8 +163,8 @@ def test_bad_reset_options_and_constructor_arguments(cpg_env):
         cpg_env.reset(options={"morphology": [1, 1, 1, 1, 2.0, 1]})
     with pytest.raises(ValueError, match=r"unknown options \['gait'\]"):
         cpg_env.reset(options={"gait": "trot"})
-    with pytest.raises(ValueError, match="render_mode 'human' is not supported"):
-        gym.make(cpgquad.CPG_ENV_ID, render_mode="human")
+    with pytest.raises(ValueError, match=r"render_mode 'ansi' is not supported; allowed: None, 'h"):
+        gym.make(cpgquad.CPG_ENV_ID, render_mode="ansi")
     with pytest.raises(ValueError, match="front_leg_radius = nan is not finite"):
         gym.make(cpgquad.CPG_ENV_ID, morphology=[1, 1, 1, math.nan, 1, 1])
     with pytest.raises(ValueError, match="differs from the simulation step"):
@@ -223,6 +226,30 @@ def test_nominal_robot_walks_forward_without_falling():
         distances[name] = info["distance"]
         env.close()
     assert max(distances.values()) > 0.5, distances
+
+
+def test_render_human_opens_pybullets_gui_window(tmp_path):
+    """render_mode="human" steps in PyBullet's GUI; here on a virtual X display (xvfb-run)."""
+    script = (
+        "import gymnasium as gym, pybullet as pb, cpgquad\n"
+        "from cpgquad.gaits import CLASSICAL_GAITS\n"
+        "env = gym.make(cpgquad.CPG_ENV_ID, render_mode='human', max_episode_steps=3)\n"
+        "env.reset(seed=0)\n"
+        "for _ in range(3): env.step(CLASSICAL_GAITS['trot'])\n"
+        "print(pb.getConnectionInfo(env.unwrapped._client)['connectionMethod'] == pb.GUI)\n"
+        "env.close()\n"
+    )
+    xvfb = shutil.which("xvfb-run")
+    assert xvfb, "xvfb-run missing: apt-get install $(cat .ci/apt-packages.txt)"
+    run = subprocess.run(
+        [xvfb, "-a", sys.executable, "-c", script],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "True" in run.stdout.splitlines()  # PyBullet prints its own lines around it
 
 
 def test_render_rgb_array_headless():

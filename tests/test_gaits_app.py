@@ -12,6 +12,7 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
+from PIL import Image
 
 from cpgquad.config import make_gait_experiment, register_all
 from cpgquad.gaits import classical_gait
@@ -113,6 +114,12 @@ def test_record_writes_a_gif_with_one_frame_per_record_every_mini_steps(tmp_path
     )  # fmt: skip
     frames = imageio.mimread(tmp_path / "run/trot.gif")
     assert len(frames) == 4 * 24 // 8
+    frame_ms = 1000 * 8 * compose_gaits().sim.dt  # 8 mini-steps of dt per frame: real time
+    with Image.open(tmp_path / "run/trot.gif") as gif:
+        assert gif.info["loop"] == 0  # plays forever
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            assert abs(gif.info["duration"] - frame_ms) <= 5  # GIF delays are in 10 ms steps
     assert frames[0].shape[:2] == (240, 320) and np.ptp(np.asarray(frames[0])) > 0
     assert (row["mode"], row["gait"], int(row["steps"])) == ("classical", "trot", 3)
     contacts = read_rows(tmp_path / "run/contacts.csv")

@@ -56,7 +56,7 @@ class QuadrupedEnv(gym.Env):
     removed and the new URDF loaded in the same PyBullet client.
     """
 
-    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 240}
+    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"], "render_fps": 240}
 
     def __init__(
         self,
@@ -69,7 +69,7 @@ class QuadrupedEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(
-                f"render_mode {render_mode!r} is not supported; allowed: None, 'rgb_array'"
+                f"render_mode {render_mode!r} is not supported; allowed: None, 'human', 'rgb_array'"
             )
         self.robot = robot or RobotSpec()
         self.sim = sim or SimParams()
@@ -86,7 +86,8 @@ class QuadrupedEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
         self.observation_structure = OBSERVATION.structure
 
-        self._client = pb.connect(pb.DIRECT)
+        # human: PyBullet's own GUI window draws every physics step (needs a display)
+        self._client = pb.connect(pb.GUI if render_mode == "human" else pb.DIRECT)
         pb.setPhysicsEngineParameter(fixedTimeStep=self.sim.dt, physicsClientId=self._client)
         pb.setGravity(0, 0, self.sim.gravity, physicsClientId=self._client)
         self._plane = self._load_plane()

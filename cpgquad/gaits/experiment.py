@@ -233,8 +233,10 @@ def _trace_and_record(
                     env, result.phases, settings.record_steps, seed=settings.seed,
                     frame_every=settings.record_every,
                 )  # fmt: skip
-                fps = 1.0 / (trace.dt * settings.record_every)
-                imageio.mimsave(run_dir / f"{result.name}.gif", video.frames, duration=1 / fps)
+                frame_ms = 1000.0 * trace.dt * settings.record_every  # imageio's GIF unit: ms
+                imageio.mimsave(
+                    run_dir / f"{result.name}.gif", video.frames, duration=frame_ms, loop=0
+                )
     finally:
         env.close()
     return rows
