@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import logging
 import subprocess
 import sys
 from pathlib import Path
@@ -87,7 +88,7 @@ def run_in_process(run_dir: Path, *overrides: str) -> list[dict]:
     return read_rows(run_dir / "gaits.csv")
 
 
-def test_pso_gait_is_at_least_as_good_as_every_classical_gait(tmp_path: Path) -> None:
+def test_pso_gait_is_at_least_as_good_as_every_classical_gait(tmp_path: Path, caplog) -> None:
     """The swarm starts on walk, trot and pace and keeps its best, so on the same rollout
     (body, steps, seed) its gait is at least as far as the best of them; the gait it reports
     must also reproduce its distance when played back from gait.json."""
@@ -96,7 +97,11 @@ def test_pso_gait_is_at_least_as_good_as_every_classical_gait(tmp_path: Path) ->
     assert sorted(r["gait"] for r in classical) == ["pace", "trot", "walk"]
     best_classical = max(float(r["distance"]) for r in classical)
     pso = "mode=pso", "pso.particles=6", "pso.iterations=3"
-    (row,) = run_in_process(tmp_path / "pso", *pso, *small)
+    with caplog.at_level(logging.INFO, logger="cpgquad.gaits"):
+        (row,) = run_in_process(tmp_path / "pso", *pso, *small)
+    lines = [r.getMessage() for r in caplog.records if r.name == "cpgquad.gaits"]
+    assert [line.split(":")[0] for line in lines] == [f"generation {k}/3" for k in (1, 2, 3)]
+    assert f"best so far {float(row['distance']):+.3f} m" in lines[-1]
     assert row["mode"] == "pso" and int(row["evaluations"]) == 18
     assert len(read_rows(tmp_path / "pso/pso_trials.csv")) == 18
     assert float(row["distance"]) >= best_classical

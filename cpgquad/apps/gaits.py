@@ -9,7 +9,7 @@ What the run folder receives: :mod:`cpgquad.gaits.experiment`.
 
 from __future__ import annotations
 
-from pathlib import Path
+import logging
 
 import hydra
 from omegaconf import DictConfig
@@ -23,14 +23,18 @@ register_all()
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="gaits")
 @report_bad_input("cpgquad-gaits")
-def main(cfg: DictConfig) -> Path:
-    run_dir = output_dir()
-    for row in make_gait_experiment(cfg).run(run_dir):
-        print(
+def main(cfg: DictConfig) -> float:
+    """Run the gait experiment; returns the best distance (m), for optimising sweepers."""
+    run_dir, log = output_dir(), logging.getLogger("cpgquad.gaits")
+    experiment = make_gait_experiment(cfg)  # checks everything before any work starts
+    log.info(f"cpgquad-gaits: run folder {run_dir}")
+    rows = experiment.run(run_dir)
+    for row in rows:
+        log.info(
             f"{row['gait']:>8}: distance {row['distance']:+.3f} m, energy {row['energy']:.1f}, "
             f"return {row['return']:.1f}, {row['steps']} steps{' (fell)' if row['fell'] else ''}"
         )
-    return run_dir
+    return max(float(row["distance"]) for row in rows)
 
 
 if __name__ == "__main__":

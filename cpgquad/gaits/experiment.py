@@ -24,6 +24,7 @@ action of the rollout as its phases, and its contact trace and video play those 
 from __future__ import annotations
 
 import csv
+import logging
 import time
 import zipfile
 from collections.abc import Mapping, Sequence
@@ -51,6 +52,7 @@ GAIT_COLUMNS = (
 CONTACT_COLUMNS = ("gait", "cycle", "mini_step", "time_s", *LEG_NAMES)
 PSO_TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, "distance", "energy", "return", "fell")
 MODES = ("classical", "pso", "policy")
+_LOGGER = logging.getLogger("cpgquad.gaits")
 
 
 @dataclass
@@ -144,6 +146,7 @@ def _pso(
         settings.pso.iterations,
         settings.pso.seed,
         initial,
+        log=_LOGGER.info,
     )
     rows = [
         {

@@ -11,7 +11,7 @@ gait found is never worse than the best of those starting gaits under the same r
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,11 +73,13 @@ def pso_gait_search(
     iterations: int = 100,
     seed: int = 0,
     initial: Mapping[str, Sequence[float]] | None = None,
+    log: Callable[[str], None] | None = None,
 ) -> PSOGaitResult:
     """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
 
     ``iterations`` generations of ``particles`` rollouts each, one generation in parallel at a
     time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
+    ``log`` receives one line per generation (its best and the best so far).
     """
     for key, value in (("particles", particles), ("iterations", iterations), ("steps", steps)):
         require_whole(f"pso.{key}", value)
@@ -103,6 +105,14 @@ def pso_gait_search(
             study.tell(trial, evaluation.distance)
             trials.append(
                 PSOTrial(generation, particle, tuple(phases[particle].tolist()), evaluation)
+            )
+        if log is not None:
+            here = max(trials[-particles:], key=lambda t: t.evaluation.distance)
+            best = max(trials, key=lambda t: t.evaluation.distance)
+            log(
+                f"generation {generation + 1}/{iterations}: best {here.evaluation.distance:+.3f} m"
+                f", best so far {best.evaluation.distance:+.3f} m at phases "
+                f"({' '.join(f'{p:+.2f}' for p in best.phases)})"
             )
     best = max(trials, key=lambda t: t.evaluation.distance)
     return PSOGaitResult(best.phases, best.evaluation, tuple(trials))
