@@ -12,25 +12,36 @@ that folder's ``.hydra/`` (which Hydra rewrites before any check can run) is put
 
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from cpgquad.apps import output_dir
 from cpgquad.apps.errors import report_bad_input
 from cpgquad.config import make_coopt, register_all, resumed_config
 from cpgquad.config.factories import hydra_files, restore_hydra_files
+from cpgquad.coopt.progress import summary_lines
 
 register_all()
 
 
+def _cpg_choice(run_dir: Path) -> str | None:
+    """The ``cpg`` config the run was composed with (also after a resume), from Hydra's record."""
+    hydra_yaml = run_dir / ".hydra" / "hydra.yaml"
+    if not hydra_yaml.is_file():
+        return None
+    return OmegaConf.load(hydra_yaml).hydra.runtime.choices.get("cpg")
+
+
 @hydra.main(version_base="1.3", config_path="../conf", config_name="coopt")
 @report_bad_input("cpgquad-coopt")
-def task(cfg: DictConfig) -> Path:
-    """Compose, check, run; one line per iteration."""
+def task(cfg: DictConfig) -> float:
+    """Compose, check, run (or resume) one co-optimisation; one line per iteration, a summary at
+    the end. Returns the best fitness, for optimising sweepers."""
     overrides = list(HydraConfig.get().overrides.task)
     if cfg.resume:
         cfg, run_dir = resumed_config(cfg.resume, overrides)
@@ -41,12 +52,15 @@ def task(cfg: DictConfig) -> Path:
         run = make_coopt(cfg, run_dir, job_extra=record)  # checks everything before any work
     print(f"cpgquad-coopt: run folder {run_dir}")
     try:
-        run.run()
+        rows = run.run()
     except BaseException:
         if not cfg.resume:
             restore_hydra_files(run_dir)
         raise
-    return run_dir
+    log = logging.getLogger("cpgquad.coopt")
+    for line in summary_lines(rows, run_dir, _cpg_choice(run_dir)):
+        log.info(line)
+    return max(float(r["fitness"]) for r in rows)
 
 
 def in_place(args: list[str]) -> list[str]:

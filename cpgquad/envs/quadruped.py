@@ -66,7 +66,7 @@ class QuadrupedEnv(gym.Env):
     removed and the new URDF loaded in the same PyBullet client.
     """
 
-    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 240}
+    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"], "render_fps": 240}
 
     def __init__(
         self,
@@ -79,7 +79,7 @@ class QuadrupedEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(
-                f"render_mode {render_mode!r} is not supported; allowed: None, 'rgb_array'"
+                f"render_mode {render_mode!r} is not supported; allowed: None, 'human', 'rgb_array'"
             )
         self.robot = robot or RobotSpec()
         self.sim = sim or SimParams()
@@ -96,7 +96,8 @@ class QuadrupedEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
         self.observation_structure = OBSERVATION.structure
 
-        self._client = pb.connect(pb.DIRECT)
+        # human: PyBullet's own GUI window draws every physics step (needs a display)
+        self._client = pb.connect(pb.GUI if render_mode == "human" else pb.DIRECT)
         self._plane = self._build_world()
         self._robot_id: int | None = None
         self._bodies_removed = 0

@@ -24,6 +24,7 @@ action of the rollout as its phases, and its contact trace and video play those 
 from __future__ import annotations
 
 import csv
+import logging
 import time
 import zipfile
 from collections.abc import Mapping, Sequence
@@ -51,6 +52,7 @@ GAIT_COLUMNS = (
 CONTACT_COLUMNS = ("gait", "cycle", "mini_step", "time_s", *LEG_NAMES)
 PSO_TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, "distance", "energy", "return", "fell")
 MODES = ("classical", "pso", "policy")
+_LOGGER = logging.getLogger("cpgquad.gaits")
 
 
 @dataclass
@@ -145,6 +147,7 @@ def _pso(
         settings.pso.iterations,
         settings.pso.seed,
         initial,
+        log=_LOGGER.info,
     )
     rows = [
         {
@@ -241,8 +244,10 @@ def _trace_and_record(
                     env, result.phases, settings.record_steps, seed=settings.seed,
                     frame_every=settings.record_every,
                 )  # fmt: skip
-                fps = 1.0 / (trace.dt * settings.record_every)
-                imageio.mimsave(run_dir / f"{result.name}.gif", video.frames, duration=1 / fps)
+                frame_ms = 1000.0 * trace.dt * settings.record_every  # imageio's GIF unit: ms
+                imageio.mimsave(
+                    run_dir / f"{result.name}.gif", video.frames, duration=frame_ms, loop=0
+                )
     finally:
         env.close()
     return rows
