@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pytest
+import torch as th
 from hydra import compose, initialize_config_module
 from stable_baselines3 import SAC
 
@@ -66,6 +67,8 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         *extra,
     )
     assert result.returncode == 0, result.stderr
+    device = "cuda" if th.cuda.is_available() else "cpu"  # agent.device=auto
+    assert f"cpgquad-train: run folder {tmp_path}, device {device}" in result.stdout
     model = cls.load(tmp_path / "model.zip", device="cpu")
     assert model.num_timesteps == 3 * HORIZON
     with (tmp_path / "episodes.csv").open() as handle:
@@ -98,6 +101,7 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         ("agent=td3", "Could not find 'agent/td3'"),
         ("agent.gamma=abc", "could not be converted"),
         ("morphology.body_width=1.5", "body_width = 1.5 is outside its bounds"),
+        ("agent.device=gpu", "agent.device = 'gpu' is not allowed; choose auto, cpu, cuda"),
     ],
 )
 def test_bad_override_is_a_short_error_and_nonzero_exit(tmp_path, override, expected) -> None:

@@ -6,9 +6,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3 import SAC
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from cpgquad.agents.device import resolve_device
 from cpgquad.agents.dual_sac import DualSAC
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.errors import ConfigError
@@ -31,7 +33,7 @@ class SACConfig:
     ent_coef: str = "auto"  # "auto", "auto_<initial value>" or a fixed value such as "0.1"
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     xi_features: int | None = None  # width of the xi FC layer; null: half of e_t (40 : 20)
-    device: str = "cpu"
+    device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:<index>
 
     def __post_init__(self) -> None:
         positive = (
@@ -62,6 +64,7 @@ class SACConfig:
             )
         if self.xi_features is not None and self.xi_features <= 0:
             raise ConfigError(f"agent.xi_features = {self.xi_features} must be > 0 or null")
+        resolve_device(self.device)
         value = self.ent_coef.removeprefix("auto").removeprefix("_") or "1"
         try:
             valid = float(value) > 0
@@ -72,6 +75,11 @@ class SACConfig:
                 f"agent.ent_coef = {self.ent_coef!r}; allowed: 'auto', "
                 "'auto_<initial value>' or a fixed value, all > 0"
             )
+
+    @property
+    def torch_device(self) -> th.device:
+        """The device ``device`` stands for on this machine (``auto`` resolved)."""
+        return resolve_device(self.device)
 
     def learner_kwargs(
         self, seed: int | None, tensorboard_log: str | None, verbose: int
@@ -95,7 +103,7 @@ class SACConfig:
             "tensorboard_log": tensorboard_log,
             "verbose": verbose,
             "seed": seed,
-            "device": self.device,
+            "device": self.torch_device,
         }
 
     def build(

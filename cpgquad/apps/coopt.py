@@ -24,7 +24,7 @@ register_all()
 def main(cfg: DictConfig) -> Path:
     cfg, run_dir = resumed_config(cfg.resume) if cfg.resume else (cfg, output_dir())
     run = make_coopt(cfg, run_dir)  # checks everything before any work starts
-    print(f"cpgquad-coopt: run folder {run_dir}")
+    print(f"cpgquad-coopt: run folder {run_dir}, device {run.agent_config.torch_device}")
     run.run()
     return run_dir
 

@@ -23,7 +23,10 @@ register_all()
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 @report_bad_input("cpgquad-train")
 def main(cfg: DictConfig) -> Path:
-    return make_training(cfg).run(output_dir())
+    training = make_training(cfg)
+    run_dir = output_dir()
+    print(f"cpgquad-train: run folder {run_dir}, device {training.agent.torch_device}")
+    return training.run(run_dir)
 
 
 if __name__ == "__main__":

@@ -18,4 +18,4 @@ target_update_interval: 1
 ent_coef: auto            # learned per network; "auto_<init>" or a fixed value also allowed
 net_arch: [256, 256]      # ReLU MLP of actor and critic (Fig. 4)
 xi_features: null         # xi FC width; null: half of e_t, so e_t : xi = 2 : 1
-device: cpu
+device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, cuda:<index>

@@ -16,4 +16,4 @@ target_update_interval: 1
 ent_coef: auto
 net_arch: [256, 256]
 xi_features: null
-device: cpu
+device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, cuda:<index>
