@@ -66,8 +66,9 @@ def co_optimization(
 def tables(folder: Path) -> tuple[list[str], str, str]:
     iterations = (folder / "iterations.csv").read_text().splitlines()
     header = iterations[0].split(",")
-    wall = header.index("wall_time")
-    rows = [",".join(v for k, v in enumerate(r.split(",")) if k != wall) for r in iterations]
+    # the columns that measure time differ from run to run
+    timed = {k for k, name in enumerate(header) if name == "wall_time" or name.startswith("time_")}
+    rows = [",".join(v for k, v in enumerate(r.split(",")) if k not in timed) for r in iterations]
     return rows, (folder / "candidates.csv").read_text(), (folder / "gait.json").read_text()
 
 

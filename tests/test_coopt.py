@@ -22,8 +22,10 @@ DOCUMENTED_ITERATION_COLUMNS = [
     "iteration", "phase", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6", "fitness",
     "episode_return", "distance", "energy", "training_return", "training_episodes",
     "phase_fl", "phase_fr", "phase_hl", "phase_hr", "candidates", "best_candidate_fitness",
-    "timesteps", "wall_time",
+    "timesteps", "wall_time", "time_training", "time_evaluation", "time_search_rollouts",
+    "time_search_proposals", "time_checkpoint", "time_tracking", "time_iteration",
 ]  # fmt: skip
+TIME_PARTS = [c for c in DOCUMENTED_ITERATION_COLUMNS if c.startswith("time_")][:-1]
 DOCUMENTED_CANDIDATE_COLUMNS = [
     "iteration", "candidate", "optimizer", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6",
     "fitness", "episode_return", "distance", "energy", "steps", "fell",
@@ -55,7 +57,11 @@ def table(path: Path) -> list[dict]:
 
 
 def without_wall_time(rows):
-    return [{k: v for k, v in row.items() if k != "wall_time"} for row in rows]
+    """The rows without the columns that measure time (they differ from run to run)."""
+    return [
+        {k: v for k, v in row.items() if k != "wall_time" and not k.startswith("time_")}
+        for row in rows
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +94,37 @@ def test_smoke_run_writes_the_documented_files(smoke_run):
     pointer = json.loads((smoke_run / "checkpoints" / "latest.json").read_text())
     assert pointer == {"folder": "iter-0005"}
     assert sorted(p.name for p in (smoke_run / "checkpoints").iterdir()) == [
-        "iter-0005", "latest.json"]  # fmt: skip
+        "iter-0005", "latest.json", "replay"]  # fmt: skip
+    # the replay log holds exactly the chunks the last manifest lists
+    last = smoke_run / "checkpoints" / "iter-0005"
+    manifest = json.loads((last / "replay_buffers.json").read_text())
+    listed = {
+        (last / c["file"]).resolve()
+        for state in manifest["buffers"].values()
+        for c in state["chunks"]
+    }
+    assert set((smoke_run / "checkpoints" / "replay").rglob("*.npz")) == listed
+    pop = manifest["buffers"]["pop"]
+    # D_pop keeps every transition: one chunk per checkpoint, 24 new rows each, in order
+    assert pop["added"] == 6 * 24 and [c["rows"] for c in pop["chunks"]] == [24] * 6
+    assert [c["first"] for c in pop["chunks"]] == [24 * k for k in range(6)]
+    # D_ind is emptied for every body: only the last body's rows are listed
+    assert [c["rows"] for c in manifest["buffers"]["ind"]["chunks"]] == [24]
+
+
+def test_the_cost_breakdown_adds_up_to_each_iterations_wall_time(smoke_run):
+    rows = table(smoke_run / "iterations.csv")
+    for row in rows:
+        parts = [float(row[c]) for c in TIME_PARTS]
+        total = float(row["time_iteration"])
+        assert min(parts) >= 0 and abs(sum(parts) - total) <= 0.05 * total, row
+        assert float(row["time_training"]) > 0 and float(row["time_checkpoint"]) > 0
+        assert (float(row["time_search_rollouts"]) > 0) == (int(row["candidates"]) > 0)
+    assert float(rows[0]["time_tracking"]) == 0  # the first row has no earlier row to write
+    assert all(float(r["time_tracking"]) > 0 for r in rows[1:])
+    # the laps tile the run: their sum is the wall time of the whole run
+    wall = [float(r["wall_time"]) for r in rows]
+    assert sum(float(r["time_iteration"]) for r in rows) == pytest.approx(wall[-1], rel=0.05)
 
 
 def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):
@@ -190,6 +226,7 @@ def test_bad_overrides_end_with_a_clear_error(tmp_path, args, fragment):
             ["experiment=smoke", "torch_threads=0"],
             "torch_threads = 0 must be a whole number >= 1 or null",
         ),
+        (["experiment=smoke", "agent.device=gpu"], "agent.device = 'gpu' is not allowed"),
         (["agent=sac"], "co-optimisation needs agent=dual_sac"),
         (["experiment=smoke", "env=vanilla"], "the morphology search needs env=cpg"),
     ],
@@ -221,6 +258,10 @@ def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
     rows = table(folder / "iterations.csv")
     assert [e.step for e in fitness] == [0, 1, 2]
     assert [e.value for e in fitness] == pytest.approx([float(r["fitness"]) for r in rows])
+    for column in DOCUMENTED_ITERATION_COLUMNS:
+        if column.startswith("time_"):
+            logged = [e.value for e in coopt_events.Scalars(f"coopt/{column}")]
+            assert logged == pytest.approx([float(r[column]) for r in rows], rel=1e-6)
     (training_dir,) = [p for p in (folder / "tensorboard").iterdir() if p.name != "coopt"]
     training_tags = EventAccumulator(str(training_dir)).Reload().Tags()["scalars"]
     assert any(t.startswith("train/pop/") for t in training_tags)

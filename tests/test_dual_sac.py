@@ -219,8 +219,8 @@ def test_replay_buffers_round_trip_and_store_only_the_filled_part(tmp_path) -> N
             np.testing.assert_array_equal(getattr(loaded, name)[:n], getattr(saved, name)[:n])
     capacity_bytes = sum(getattr(model.pop_replay_buffer, a).nbytes for a in BUFFER_ARRAYS)
     stored_fraction = model.pop_replay_buffer.size() / model.pop_replay_buffer.buffer_size
-    pop_file = next(tmp_path.glob("pop_*.npz"))
-    assert pop_file.stat().st_size < 2 * stored_fraction * capacity_bytes
+    pop_files = list((tmp_path / "replay" / "pop").glob("*.npz"))
+    assert sum(f.stat().st_size for f in pop_files) < 2 * stored_fraction * capacity_bytes
 
 
 def test_a_wrapped_ring_buffer_loads_oldest_first_into_a_larger_one(tmp_path) -> None:

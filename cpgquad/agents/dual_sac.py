@@ -22,7 +22,14 @@ from stable_baselines3.common.type_aliases import (
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
-from cpgquad.agents.buffers import load_filled, save_filled
+from cpgquad.agents.buffers import (
+    HistoryReplayBuffer,
+    ReplayLog,
+    log_after_restore,
+    read_manifest,
+    restore_buffer,
+    write_manifest,
+)
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.agents.twin import TwinSAC, copy_first_half
 from cpgquad.errors import ConfigError
@@ -32,8 +39,8 @@ SelfDualSAC = TypeVar("SelfDualSAC", bound="DualSAC")
 
 Network = Literal["population", "individual"]
 
-POP_BUFFER_FILE = "pop_replay_buffer.npz"
-IND_BUFFER_FILE = "ind_replay_buffer.npz"
+REPLAY_MANIFEST = "replay_buffers.json"
+"""The manifest :meth:`DualSAC.save_replay_buffers` writes: D_pop ("pop") and D_ind ("ind")."""
 
 
 class DualSAC(OffPolicyAlgorithm):
@@ -103,6 +110,8 @@ class DualSAC(OffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
+        # counts the rows it was given, so that saves append only the new ones
+        replay_buffer_class = replay_buffer_class or HistoryReplayBuffer
         if not 0.0 <= ind_pop_fraction < 1.0:
             raise ConfigError(f"ind_pop_fraction={ind_pop_fraction} must be in [0, 1)")
         if pop_buffer_size < 1:
@@ -141,6 +150,7 @@ class DualSAC(OffPolicyAlgorithm):
         self.target_update_interval = target_update_interval
         self.log_ent_coef: th.Tensor | None = None
         self.ent_coef_optimizer: th.optim.Adam | None = None
+        self._replay_logs: dict[str, ReplayLog] = {}
         if _init_setup_model:
             self._setup_model()
 
@@ -409,17 +419,46 @@ class DualSAC(OffPolicyAlgorithm):
             progress_bar=progress_bar,
         )
 
-    def save_replay_buffers(self, directory: str | Path) -> None:
-        """Write the filled part of D_pop and D_ind to ``directory`` (two .npz files)."""
+    def _buffers(self) -> dict[str, ReplayBuffer]:
         assert self.replay_buffer is not None and self.pop_replay_buffer is not None
-        save_filled(self.pop_replay_buffer, Path(directory) / POP_BUFFER_FILE)
-        save_filled(self.replay_buffer, Path(directory) / IND_BUFFER_FILE)
+        return {"pop": self.pop_replay_buffer, "ind": self.replay_buffer}
+
+    def save_replay_buffers(
+        self, directory: str | Path, log_directory: str | Path | None = None
+    ) -> Path:
+        """Save D_pop and D_ind: the rows added since the last save, and a manifest.
+
+        The new rows of each buffer go as one chunk file into ``log_directory/pop`` and
+        ``log_directory/ind`` (default ``directory/replay``); ``directory/replay_buffers.json``
+        lists the chunks that hold each buffer (see :mod:`cpgquad.agents.buffers`). Saving
+        into the same ``log_directory`` again writes only what is new, so the cost of a save
+        does not grow with the buffers. Chunks the new manifest no longer lists are not
+        deleted here (an older manifest may still need them): see
+        :func:`~cpgquad.agents.buffers.prune_log`. Returns the manifest's path.
+        """
+        directory = Path(directory)
+        log_directory = Path(log_directory) if log_directory else directory / "replay"
+        states = {}
+        for name, buffer in self._buffers().items():
+            folder = (log_directory / name).resolve()
+            log = self._replay_logs.get(name)
+            if log is None or log.directory != folder:
+                log = self._replay_logs[name] = ReplayLog(folder)
+            states[name] = log.sync(buffer)
+        return write_manifest(directory / REPLAY_MANIFEST, states)
 
     def load_replay_buffers(self, directory: str | Path) -> None:
-        """Restore D_pop and D_ind written by :meth:`save_replay_buffers`."""
-        assert self.replay_buffer is not None and self.pop_replay_buffer is not None
-        load_filled(self.pop_replay_buffer, Path(directory) / POP_BUFFER_FILE)
-        load_filled(self.replay_buffer, Path(directory) / IND_BUFFER_FILE)
+        """Restore D_pop and D_ind from the manifest :meth:`save_replay_buffers` wrote there."""
+        states = read_manifest(Path(directory) / REPLAY_MANIFEST)
+        for name, buffer in self._buffers().items():
+            if name not in states:
+                raise ConfigError(f"{Path(directory) / REPLAY_MANIFEST} lists no {name!r} buffer")
+            restore_buffer(buffer, states[name], name=f"{name} buffer")
+            log = log_after_restore(states[name])
+            if log is None:
+                self._replay_logs.pop(name, None)
+            else:
+                self._replay_logs[name] = log
 
     def get_parameters(self) -> dict[str, dict]:
         # the modules' parameters are views of the stacked tensors; clone them so that each
@@ -440,6 +479,7 @@ class DualSAC(OffPolicyAlgorithm):
             "critic_target",
             "pop_replay_buffer",
             "_twin",
+            "_replay_logs",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

@@ -29,6 +29,7 @@ from cpgquad.agents import DualSAC, DualSACConfig
 from cpgquad.coopt.progress import progress_line
 from cpgquad.coopt.run_folder import RunFolder
 from cpgquad.coopt.settings import CoOptSettings
+from cpgquad.coopt.timing import Stopwatch
 from cpgquad.coopt.tracking import NullTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
@@ -139,35 +140,46 @@ class CoOptimization:
             )
         ]
 
-    def _search(self, iteration: int) -> Morphology:
+    def _search(self, iteration: int, watch: Stopwatch) -> Morphology:
         """Lines 19-27: propose, evaluate with pi_pop, return the argmax."""
-        self.searcher.begin(iteration, self.agent)
         policy = self._policy("population")
-        while candidates := self.searcher.ask():
-            self.searcher.tell(candidates, self.evaluator.evaluate(policy, candidates))
-        return self.searcher.best()
+        with watch.part("search_proposals"):
+            self.searcher.begin(iteration, self.agent)
+            candidates = self.searcher.ask()
+        while candidates:
+            with watch.part("search_rollouts"):
+                evaluations = self.evaluator.evaluate(policy, candidates)
+            with watch.part("search_proposals"):
+                self.searcher.tell(candidates, evaluations)
+                candidates = self.searcher.ask()
+        with watch.part("search_proposals"):
+            return self.searcher.best()
 
     # ------------------------------------------------------------------ the loop
-    def _iteration(self, iteration: int, xi: Morphology) -> tuple[dict, list[dict], Morphology]:
+    def _iteration(
+        self, iteration: int, xi: Morphology, watch: Stopwatch
+    ) -> tuple[dict, list[dict], Morphology]:
         settings = self.settings
-        self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
-        self.agent.start_morphology(xi)
         episodes = _EpisodeReturns()
-        self.agent.learn(
-            settings.training.steps_per_morphology,
-            callback=episodes,
-            reset_num_timesteps=False,
-            tb_log_name="dual_sac",
-            progress_bar=settings.training.progress_bar,
-        )
-        evaluation = self.evaluator.evaluate(self._policy("population"), [xi])[0]
+        with watch.part("training"):
+            self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
+            self.agent.start_morphology(xi)
+            self.agent.learn(
+                settings.training.steps_per_morphology,
+                callback=episodes,
+                reset_num_timesteps=False,
+                tb_log_name="dual_sac",
+                progress_bar=settings.training.progress_bar,
+            )
         actions: list[np.ndarray] = []
-        self.evaluator.evaluate(
-            self._policy("individual", actions), [xi], horizon=settings.evaluation.gait_steps
-        )
+        with watch.part("evaluation"):
+            evaluation = self.evaluator.evaluate(self._policy("population"), [xi])[0]
+            self.evaluator.evaluate(
+                self._policy("individual", actions), [xi], horizon=settings.evaluation.gait_steps
+            )
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
-        xi_new = self._search(iteration) if searching else xi
+        xi_new = self._search(iteration, watch) if searching else xi
         candidates = self._candidate_rows(iteration) if searching else []
         row = {
             "iteration": iteration,
@@ -201,27 +213,31 @@ class CoOptimization:
         start, rows, candidates, xi_new = self._restore()
         wall_before = float(rows[-1]["wall_time"]) if rows else 0.0
         started = time.monotonic()
+        watch = Stopwatch()
         for iteration in range(start, self.total):
             xi = self.initial[iteration] if iteration < len(self.initial) else xi_new
-            row, new_candidates, xi_new = self._iteration(iteration, xi)
+            row, new_candidates, xi_new = self._iteration(iteration, xi, watch)
+            with watch.part("checkpoint"):
+                self._save_state(iteration, [*rows, row])
+            row.update(watch.lap())
             row["wall_time"] = wall_before + time.monotonic() - started
             rows.append(row)
             candidates.extend(new_candidates)
-            self._checkpoint(iteration, rows, candidates, xi_new)
-            self.tracker.log_iteration(row, xi_new)
-            elapsed = time.monotonic() - started
-            self.log(progress_line(row, rows, xi_new, self.total, elapsed, iteration + 1 - start))
+            with watch.part("tracking"):
+                self._commit(iteration, rows, candidates, xi_new)
+                self.tracker.log_iteration(row, xi_new)
+                elapsed = time.monotonic() - started
+                done = iteration + 1 - start
+                self.log(progress_line(row, rows, xi_new, self.total, elapsed, done))
         return rows
 
     # ------------------------------------------------------------------ persistence
-    def _checkpoint(
-        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
-    ) -> None:
+    def _save_state(self, iteration: int, rows: list[dict]) -> None:
+        """The costly part of a checkpoint: model, the buffers' new rows, gait.json."""
         folder = self.folder.checkpoint_dir(iteration)
         folder.mkdir(parents=True, exist_ok=True)
         self.agent.save(folder / "model.zip")
-        self.agent.save_replay_buffers(folder)
-        self.folder.write_tables(rows, candidates)
+        self.agent.save_replay_buffers(folder, self.folder.replay_log)
         best = max(rows, key=lambda r: float(r["fitness"]))
         GaitRecord.create(
             Morphology.from_array([float(best[c]) for c in XI_COLUMNS], bounds=self.bounds),
@@ -230,6 +246,12 @@ class CoOptimization:
             name=f"coopt_iteration_{best['iteration']}",
             metrics={k: float(best[k]) for k in ("fitness", "distance", "energy")},
         ).save(self.folder.gait_json)
+
+    def _commit(
+        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
+    ) -> None:
+        """Write the tables and publish the iteration's checkpoint as the last completed one."""
+        self.folder.write_tables(rows, candidates)
         self.folder.commit_checkpoint(
             iteration,
             {
@@ -247,7 +269,8 @@ class CoOptimization:
         folder, state = latest
         completed = int(state["completed_iterations"])
         env = self.agent.get_env()
-        self.agent = DualSAC.load(folder / "model.zip", env=env, device=self.agent_config.device)
+        device = self.agent_config.torch_device
+        self.agent = DualSAC.load(folder / "model.zip", env=env, device=device)
         self.agent.load_replay_buffers(folder)
         self.searcher.load_state_dict(state["searcher"])
         rows, candidates = self.folder.read_tables(completed)

@@ -7,10 +7,13 @@ Layout (one Hydra output folder per run)::
     candidates.csv          one row per evaluated candidate (CANDIDATE_COLUMNS)
     gait.json               the best morphology so far with its learned gait
     checkpoints/latest.json points at the last complete checkpoint
-    checkpoints/iter-NNNN/  model.zip, replay buffers, state.json
+    checkpoints/iter-NNNN/  model.zip, replay_buffers.json (the buffers' manifest), state.json
+    checkpoints/replay/     the replay buffers' append-only chunk log (pop/, ind/)
 
 Every file is replaced atomically, and the checkpoint pointer moves only after everything it
 points to is on disk, so a run killed at any moment resumes from its last completed iteration.
+Replay-buffer chunks are only ever added; those the latest manifest no longer lists are
+deleted once the pointer has moved past them.
 """
 
 from __future__ import annotations
@@ -22,7 +25,10 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
+from cpgquad.agents.buffers import prune_log, read_manifest
+from cpgquad.agents.dual_sac import REPLAY_MANIFEST
 from cpgquad.atomic import atomic_write
+from cpgquad.coopt.timing import TIME_COLUMNS
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
@@ -42,6 +48,7 @@ ITERATION_COLUMNS = [
     "best_candidate_fitness",  # the fitness of xi_new among them (nan if none)
     "timesteps",  # total RL steps collected so far
     "wall_time",  # s since the run started (excluding time before a resume)
+    *TIME_COLUMNS,  # time_<part>: s of this iteration spent in each part (coopt.timing)
 ]
 CANDIDATE_COLUMNS = [
     "iteration",  # the outer iteration whose search evaluated it
@@ -105,6 +112,11 @@ class RunFolder:
             for path in (self.iterations_csv, self.candidates_csv)
         )
 
+    @property
+    def replay_log(self) -> Path:
+        """Where the replay buffers' chunks go (shared by the checkpoints, append-only)."""
+        return self.checkpoints / "replay"
+
     def checkpoint_dir(self, iteration: int) -> Path:
         return self.checkpoints / f"iter-{iteration:04d}"
 
@@ -116,6 +128,8 @@ class RunFolder:
         for old in self.checkpoints.glob("iter-*"):
             if old.name != folder.name:
                 shutil.rmtree(old, ignore_errors=True)
+        if (folder / REPLAY_MANIFEST).exists():
+            prune_log(self.replay_log, read_manifest(folder / REPLAY_MANIFEST))
 
     def latest_checkpoint(self) -> tuple[Path, dict] | None:
         """(folder, state) of the last complete checkpoint, or None for a fresh run."""
