@@ -50,7 +50,7 @@ def task(cfg: DictConfig) -> float:
         run_dir = output_dir()
         record = {"overrides": overrides, "hydra": hydra_files(run_dir)}
         run = make_coopt(cfg, run_dir, job_extra=record)  # checks everything before any work
-    print(f"cpgquad-coopt: run folder {run_dir}")
+    print(f"cpgquad-coopt: run folder {run_dir}, device {run.agent_config.torch_device}")
     try:
         rows = run.run()
     except BaseException:

@@ -10,14 +10,18 @@ Layout (one Hydra output folder per run)::
                             job id, and the overrides each resume applied
     .lock                   held (``flock``) by the one process running or resuming the run
     checkpoints/latest.json points at the last complete checkpoint
-    checkpoints/iter-NNNN/  model.zip, replay buffers, copies of the tables, gait.json and
-                            optuna.journal, and state.json (with every other file's checksum)
+    checkpoints/iter-NNNN/  model.zip, replay_buffers.json (the buffers' manifest), copies of
+                            the tables, gait.json and optuna.journal, and state.json (with
+                            every other file's checksum)
+    checkpoints/replay/     the replay buffers' append-only chunk log (pop/, ind/)
 
 Every file is replaced atomically, and the checkpoint pointer moves only after everything it
 points to is on disk, so a run killed at any moment resumes from its last completed iteration.
 The tables, ``gait.json`` and the journal in the run folder are copies of the checkpoint's:
 on resume (:meth:`RunFolder.restore`) the checkpoint's files are checked against their
 checksums, and a run-folder copy that differs from the checkpoint's is put back from it.
+Replay-buffer chunks are only ever added; those the latest manifest no longer lists are
+deleted once the pointer has moved past them.
 """
 
 from __future__ import annotations
@@ -33,8 +37,11 @@ import shutil
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from cpgquad.agents.buffers import prune_log, read_manifest
+from cpgquad.agents.dual_sac import REPLAY_MANIFEST
 from cpgquad.atomic import atomic_write
 from cpgquad.coopt.requeue import JOB_FILE
+from cpgquad.coopt.timing import TIME_COLUMNS
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
@@ -57,6 +64,7 @@ ITERATION_COLUMNS = [
     "best_candidate_fitness",  # the fitness of xi_new among them (nan if none)
     "timesteps",  # total RL steps collected so far
     "wall_time",  # s since the run started (excluding time before a resume)
+    *TIME_COLUMNS,  # time_<part>: s of this iteration spent in each part (coopt.timing)
 ]
 CANDIDATE_COLUMNS = [
     "iteration",  # the outer iteration whose search evaluated it
@@ -201,6 +209,10 @@ class RunFolder:
     def read_tables(self, folder: Path) -> tuple[list[dict], list[dict]]:
         """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`)."""
         return _read(folder / TABLES[0]), _read(folder / TABLES[1])
+    @property
+    def replay_log(self) -> Path:
+        """Where the replay buffers' chunks go (shared by the checkpoints, append-only)."""
+        return self.checkpoints / "replay"
 
     def checkpoint_dir(self, iteration: int) -> Path:
         return self.checkpoints / f"iter-{iteration:04d}"
@@ -227,6 +239,8 @@ class RunFolder:
         for old in self.checkpoints.glob("iter-*"):
             if old.name != folder.name:
                 shutil.rmtree(old, ignore_errors=True)
+        if (folder / REPLAY_MANIFEST).exists():
+            prune_log(self.replay_log, read_manifest(folder / REPLAY_MANIFEST))
 
     def latest_checkpoint(self) -> tuple[Path, dict] | None:
         """(folder, state) of the last complete checkpoint, or None for a fresh run."""
