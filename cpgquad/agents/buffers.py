@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping
 import uuid
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -222,7 +222,9 @@ def restore_buffer(buffer: ReplayBuffer, state: dict[str, Any], name: str = "buf
         try:
             data = np.load(chunk["file"])
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
-            raise ConfigError(f"replay chunk {str(chunk['file'])!r} is unreadable ({err})") from None
+            raise ConfigError(
+                f"replay chunk {str(chunk['file'])!r} is unreadable ({err})"
+            ) from None
         with data:
             if set(targets) - set(data.files):
                 raise ConfigError(

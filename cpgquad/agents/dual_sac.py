@@ -25,9 +25,9 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from cpgquad.agents.buffers import (
-    check_capacity,
     HistoryReplayBuffer,
     ReplayLog,
+    check_capacity,
     log_after_restore,
     read_manifest,
     restore_buffer,
