@@ -9,6 +9,8 @@ traceback. ``ConfigError`` is a ``ValueError``, so ``except ValueError`` still c
 
 from __future__ import annotations
 
+import math
+
 
 class ConfigError(ValueError):
     """A value the user gave is not allowed; the message says which, and what is."""
@@ -25,3 +27,11 @@ def require_whole(name: str, value: object, minimum: int = 1, *, allow_none: boo
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         alternative = " or null" if allow_none else ""
         raise ConfigError(f"{name} = {value!r} must be a whole number >= {minimum}{alternative}")
+
+
+def require_finite(name: str, value: object) -> float:
+    """``value`` as a float; :class:`ConfigError` unless it is a finite int or float (no bool),
+    e.g. ``speed = 'fast' must be a finite number``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{name} = {value!r} must be a finite number")
+    return float(value)

@@ -18,7 +18,7 @@ LAYERS = [
     {"agents", "rollouts", "optim"},
     {"search"},
     {"gaits"},
-    {"coopt", "training", "export"},
+    {"coopt", "training", "export", "calibration"},
     {"config"},
     {"apps"},
 ]
@@ -42,7 +42,8 @@ PLAIN_PYTHON = textwrap.dedent(
     import numpy as np
 
     import cpgquad
-    import cpgquad.agents, cpgquad.coopt, cpgquad.envs, cpgquad.export, cpgquad.gaits.experiment
+    import cpgquad.agents, cpgquad.calibration, cpgquad.coopt, cpgquad.envs, cpgquad.export
+    import cpgquad.gaits.experiment
     import cpgquad.rollouts, cpgquad.search, cpgquad.training
     from cpgquad.agents import DualSACConfig
     from cpgquad.search import create_searcher, searchers

@@ -13,6 +13,7 @@ defaults:
   - agent: dual_sac
   - optimizer: bo
   - logger: none
+  - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
   - experiment: null   # quick | smoke | paper: overrides everything above
 
 seed: 0

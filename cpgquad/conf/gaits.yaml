@@ -11,6 +11,7 @@ defaults:
   - sim: pybullet
   - env: cpg
   - morphology: nominal
+  - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
   - _self_
 
 mode: classical      # classical | pso | policy

@@ -7,6 +7,7 @@ defaults:
   - sim: pybullet
   - env: cpg
   - morphology: nominal
+  - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
   - agent: dual_sac
   - _self_
 

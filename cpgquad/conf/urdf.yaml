@@ -3,6 +3,7 @@ defaults:
   - robot: mg90s_pla
   - sim: pybullet
   - morphology: nominal
+  - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
   - override hydra/job_logging: stdout
   - _self_
 

@@ -17,6 +17,7 @@ from hydra import compose
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cpgquad.agents import DualSACConfig, SACConfig
+from cpgquad.calibration import Calibration, CalibrationSettings, CalibrationTarget
 from cpgquad.config.schemas import ENV_KINDS
 from cpgquad.coopt import CoOptimization, CoOptSettings, NullTracker
 from cpgquad.coopt.tracking import LoggerConfig, TensorBoardTracker, WandbTracker
@@ -227,6 +228,15 @@ def make_gait_experiment(cfg: DictConfig) -> GaitExperiment:
     settings = settings_from_config(GaitsSettings, cfg)
     _, env_kwargs, _ = env_kwargs_from_config(cfg)
     return GaitExperiment(settings, env_kwargs)
+
+
+def make_calibration(cfg: DictConfig) -> Calibration:
+    """The fit ``cfg`` (root ``calibrate.yaml``) describes, checked, with its target loaded."""
+    if cfg.env.kind != "cpg":
+        raise ConfigError(f"env = {cfg.env.kind!r}: measurements are CPG gaits, use env=cpg")
+    settings = settings_from_config(CalibrationSettings, cfg)
+    _, env_kwargs, _ = env_kwargs_from_config(cfg)
+    return Calibration(settings, env_kwargs, CalibrationTarget.load(settings.target))
 
 
 def export_from_config(cfg: DictConfig) -> Path:

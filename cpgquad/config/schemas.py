@@ -23,6 +23,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from cpgquad.agents import DualSACConfig, SACConfig
+from cpgquad.calibration import CalibrationSettings
 from cpgquad.coopt import CoOptSettings, LoggerConfig
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import SimParams
@@ -122,6 +123,8 @@ TrainConfig = mutable_schema(
 """Root of ``train.yaml``: the shared groups, the agent, and the run's own keys."""
 GaitsConfig = mutable_schema(GaitsSettings, "GaitsConfig", bases=(AppGroups,))
 """Root of ``gaits.yaml``: the shared groups and the run's own keys."""
+CalibrateConfig = mutable_schema(CalibrationSettings, "CalibrateConfig", bases=(AppGroups,))
+"""Root of ``calibrate.yaml``: the shared groups (the start model) and the fit's keys."""
 
 
 @dataclass
@@ -169,6 +172,7 @@ def register_all() -> None:
         (None, "coopt_schema", CoOptConfig),
         (None, "train_schema", TrainConfig),
         (None, "gaits_schema", GaitsConfig),
+        (None, "calibrate_schema", CalibrateConfig),
         (None, "export_schema", ExportConfig),
     ]
     for group, name, node in groups:

@@ -16,13 +16,12 @@ points to is on disk, so a run killed at any moment resumes from its last comple
 from __future__ import annotations
 
 import csv
-import io
 import json
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from cpgquad.atomic import atomic_write
+from cpgquad.atomic import atomic_write, write_table
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
@@ -59,14 +58,6 @@ CANDIDATE_COLUMNS = [
 LATEST = "latest.json"
 
 
-def _table(columns: Sequence[str], rows: Sequence[dict]) -> str:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
-
-
 def _read(path: Path) -> list[dict]:
     if not path.exists():
         return []
@@ -95,8 +86,8 @@ class RunFolder:
 
     def write_tables(self, iterations: Sequence[dict], candidates: Sequence[dict]) -> None:
         """Replace both CSV tables (atomically) with these rows."""
-        atomic_write(self.candidates_csv, _table(CANDIDATE_COLUMNS, candidates))
-        atomic_write(self.iterations_csv, _table(ITERATION_COLUMNS, iterations))
+        write_table(self.candidates_csv, CANDIDATE_COLUMNS, candidates)
+        write_table(self.iterations_csv, ITERATION_COLUMNS, iterations)
 
     def read_tables(self, completed: int) -> tuple[list[dict], list[dict]]:
         """The rows of the first ``completed`` iterations (later rows of a crash are dropped)."""

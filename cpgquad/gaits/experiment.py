@@ -23,10 +23,9 @@ action of the rollout as its phases, and its contact trace and video play those 
 
 from __future__ import annotations
 
-import csv
 import time
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +34,7 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
+from cpgquad.atomic import write_table
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
@@ -154,7 +154,7 @@ def _pso(
         }
         for t in result.trials
     ]
-    _write_csv(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
+    write_table(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
     return [GaitResult("pso", result.phases, result.evaluation, len(result.trials))]
 
 
@@ -197,13 +197,6 @@ def _load_model(path: Path, threads: int):
     if model.action_space.shape != (4,) or model.observation_space.shape != (46,):
         raise ConfigError(f"policy.path = {str(path)!r} was not trained on env=cpg")
     return model
-
-
-def _write_csv(path: Path, columns: Sequence[str], rows: list[dict]) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def _trace_and_record(
@@ -278,11 +271,11 @@ class GaitExperiment:
             for r in results
         ]  # fmt: skip
         contacts = _trace_and_record(settings, env_kwargs, results, run_dir)
-        _write_csv(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
+        write_table(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
         best = max(results, key=lambda r: r.evaluation.distance)
         GaitRecord.create(
             body, best.phases, cpg=env_kwargs["cpg"], name=best.name,
             metrics=best.evaluation.to_row(("distance", "energy", "return")),
         ).save(run_dir / "gait.json")  # fmt: skip
-        _write_csv(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
+        write_table(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
         return rows
