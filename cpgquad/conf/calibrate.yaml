@@ -24,7 +24,7 @@ parameters:          # {group: {field: {low, high, log}}} of robot, sim or cpg: 
                                # steps 360/20 = 18 deg, so a leg can sit up to ~0.1 rad off
 trials: 40           # Optuna trials; each simulates every measurement once (~12 s for the 9 of
                      # paper_robot on a loaded core): a 2-3 parameter TPE fit settles by ~30
-sampler: tpe         # tpe | gp | random, all seeded: TPE suits a few parameters and ~50+ trials
+sampler: tpe         # tpe | gp | random, all seeded: TPE suits a few parameters and tens of trials
 seed: 0              # sampler seed and every rollout's reset seed
 seconds: 5.0         # s simulated per measurement (50 cycles at 10 Hz): the start transient
                      # (~1 s) is a small part of it
