@@ -120,10 +120,13 @@ def test_app_writes_a_fit_that_cpgquad_gaits_composes(tmp_path):
     target = target_file(tmp_path / "robot.yaml", speeds=[5.0, 1.0, 2.0])
     run_dir = tmp_path / "run"
     result = run_app(
-        "calibrate", f"hydra.run.dir={run_dir}", f"target={target}", "trials=2", "seconds=0.5",
+        "calibrate", f"hydra.run.dir={run_dir}", f"target={target}", "trials=3", "seconds=0.5",
+        "timeout=0.001",
         "~parameters.cpg", "+parameters.robot.servo_max_velocity={low: 5.0, high: 12.0}",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr[-3000:]
+    with (run_dir / "trials.csv").open() as handle:
+        assert len(list(csv.DictReader(handle))) == 1  # the timeout stops after the first trial
     fitted = yaml.safe_load((run_dir / CALIBRATED).read_text())
     assert set(fitted) == {"sim", "robot"}
     composed = run_app(
@@ -154,6 +157,7 @@ def compose_calibrate(*overrides: str):
         ("sampler=cmaes", "sampler = 'cmaes' is not allowed"),
         ("trials=0", "trials = 0 must be a whole number >= 1"),
         ("seconds=-1", "seconds = -1.0 must be > 0"),
+        ("timeout=0", "timeout = 0.0 must be > 0 s or null"),
     ],
 )
 def test_bad_settings_are_refused_naming_the_key(override, message):

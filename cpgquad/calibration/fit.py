@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -84,6 +85,8 @@ class CalibrationSettings:
         speed_floor: cm/s; a speed residual is relative to max(|measured|, speed_floor).
         pitch_scale: deg; a pitch residual is the difference over this.
         workers: rollout worker processes (0: in this process).
+        timeout: s of wall time after which no new trial starts (null: run every trial); the
+            fit then reports the trials it finished (at least one).
     """
 
     target: str = "paper_robot"
@@ -95,6 +98,7 @@ class CalibrationSettings:
     speed_floor: float = 1.0
     pitch_scale: float = 5.0
     workers: int = 0
+    timeout: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.parameters, Mapping) or not all(
@@ -121,6 +125,8 @@ class CalibrationSettings:
             raise ConfigError(
                 f"sampler = {self.sampler!r} is not allowed; choose one of {list(SAMPLERS)}"
             )
+        if self.timeout is not None and require_finite("timeout", self.timeout) <= 0:
+            raise ConfigError(f"timeout = {self.timeout!r} must be > 0 s or null")
         for key in ("seconds", "speed_floor", "pitch_scale"):
             if require_finite(key, getattr(self, key)) <= 0:
                 raise ConfigError(f"{key} = {getattr(self, key)!r} must be > 0")
@@ -337,7 +343,10 @@ class Calibration:
         start = self.start_values()
         start_loss, start_simulated = self.evaluate(start)
         rows, best = [], (math.inf, {}, [])
+        started = time.monotonic()
         for _ in range(s.trials):
+            if rows and s.timeout is not None and time.monotonic() - started > s.timeout:
+                break
             trial = study.ask(space)
             value, simulated = self.evaluate(trial.params)
             for label, sim in zip(self._labels(), simulated, strict=True):
@@ -349,7 +358,7 @@ class Calibration:
                 best = (value, dict(trial.params), simulated)
         result = CalibrationResult(
             values=best[1], loss=best[0], simulated=tuple(best[2]), start_values=start,
-            start_loss=start_loss, start_simulated=tuple(start_simulated), trials=s.trials,
+            start_loss=start_loss, start_simulated=tuple(start_simulated), trials=len(rows),
         )  # fmt: skip
         self._write(run_dir, rows, result)
         return result
@@ -389,8 +398,9 @@ def calibrated_config(calibration: Calibration, result: CalibrationResult) -> st
     header = [
         "# @package _global_",
         f"# Fitted by cpgquad-calibrate to target {calibration.target.name!r} "
-        f"({len(calibration.target.measurements)} measurements), {s.trials} {s.sampler} trials,",
-        f"# seed {s.seed}, {s.seconds} s simulated per measurement. Loss {result.loss:.4g} "
+        f"({len(calibration.target.measurements)} measurements),",
+        f"# {result.trials} {s.sampler} trials,"
+        f" seed {s.seed}, {s.seconds} s simulated per measurement. Loss {result.loss:.4g} "
         f"(start model {result.start_loss:.4g}).",
         "# Start values: " + ", ".join(f"{k} = {v:.4g}" for k, v in result.start_values.items()),
         "# Use: cpgquad-gaits --config-dir <this run folder> calibrated=fit",

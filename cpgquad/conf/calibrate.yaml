@@ -32,6 +32,8 @@ speed_floor: 1.0     # cm/s; speed errors are relative to max(|measured|, this):
                      # in absolute terms instead of blowing up relative errors of ~0.2 cm/s
 pitch_scale: 5.0     # deg; a 5 deg pitch error weighs like a 100 % speed error
 workers: 0           # rollout worker processes (0: in this process; start-up costs ~1 s each)
+timeout: null        # s of wall time after which no new trial starts (null: all trials); for
+                     # shared machines, where a trial's wall time is anyone's guess
 
 hydra:
   run:
