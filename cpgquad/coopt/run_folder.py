@@ -30,7 +30,6 @@ import contextlib
 import csv
 import fcntl
 import hashlib
-import io
 import json
 import os
 import shutil
@@ -39,7 +38,7 @@ from pathlib import Path
 
 from cpgquad.agents.buffers import prune_log, read_manifest
 from cpgquad.agents.dual_sac import REPLAY_MANIFEST
-from cpgquad.atomic import atomic_write
+from cpgquad.atomic import atomic_write, write_table
 from cpgquad.coopt.requeue import JOB_FILE
 from cpgquad.coopt.timing import TIME_COLUMNS
 from cpgquad.errors import ConfigError
@@ -113,14 +112,6 @@ def _journal_is_whole(path: Path) -> bool:
     except ValueError:
         return False
     return True
-
-
-def _table(columns: Sequence[str], rows: Sequence[dict]) -> str:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
 
 
 def _read(path: Path) -> list[dict]:
@@ -203,12 +194,13 @@ class RunFolder:
         self, folder: Path, iterations: Sequence[dict], candidates: Sequence[dict]
     ) -> None:
         """Write both CSV tables (atomically) into the checkpoint ``folder``."""
-        atomic_write(folder / TABLES[1], _table(CANDIDATE_COLUMNS, candidates))
-        atomic_write(folder / TABLES[0], _table(ITERATION_COLUMNS, iterations))
+        write_table(folder / TABLES[1], CANDIDATE_COLUMNS, candidates)
+        write_table(folder / TABLES[0], ITERATION_COLUMNS, iterations)
 
     def read_tables(self, folder: Path) -> tuple[list[dict], list[dict]]:
         """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`)."""
         return _read(folder / TABLES[0]), _read(folder / TABLES[1])
+
     @property
     def replay_log(self) -> Path:
         """Where the replay buffers' chunks go (shared by the checkpoints, append-only)."""
