@@ -122,25 +122,16 @@ def test_multirun_through_slurm_matches_the_local_jobs(cluster, local_sweep, tmp
 def test_requeued_job_resumes_in_its_run_folder_and_ends_like_an_uninterrupted_run(
     cluster, local_sweep, tmp_path
 ):
-    process = coopt(
-        "-m",
-        *SMOKE,
-        "seed=0",
-        *SLURM,
-        f"hydra.sweep.dir={tmp_path}/sweep",
-        cwd=tmp_path,
-        wait=False,
-    )
-    run = tmp_path / "sweep" / "0"
-    pointer = run / "checkpoints" / "latest.json"
+    # the default sweep folder, multirun/coopt/${now:...}: the requeued job must find it again
+    process = coopt("-m", *SMOKE, "seed=0", *SLURM, cwd=tmp_path, wait=False)
+    sweeps = tmp_path / "multirun" / "coopt"
+
+    def first_checkpoint() -> bool:
+        pointers = list(sweeps.glob("*/0/checkpoints/latest.json"))
+        return process.poll() is not None or any("iter-0000" in p.read_text() for p in pointers)
+
     try:
-        wait_for(
-            lambda: (
-                process.poll() is not None
-                or (pointer.exists() and "iter-0000" in pointer.read_text())
-            ),
-            "the first checkpoint",
-        )
+        wait_for(first_checkpoint, "the first checkpoint")
         assert process.poll() is None, "the run ended before it was requeued"
         job = slurm("squeue", "--noheader", "--format=%A").strip()  # the only job: this run
         slurm("scontrol", "requeue", job)
@@ -153,7 +144,9 @@ def test_requeued_job_resumes_in_its_run_folder_and_ends_like_an_uninterrupted_r
             os.killpg(process.pid, signal.SIGKILL)
     record = finished_job(job)
     assert (record["JobState"], record["Restarts"]) == ("COMPLETED", "1")
-    assert sorted(p.name for p in run.parent.iterdir()) == [".submitit", "0", "multirun.yaml"]
+    [sweep] = sweeps.iterdir()
+    assert sorted(p.name for p in sweep.iterdir()) == [".submitit", "0", "multirun.yaml"]
+    run = sweep / "0"
     resumed = re.search(r"resuming .*\((\d+)/6 done\)", (run / "coopt.log").read_text())
     assert resumed, "the requeued job did not resume from its checkpoint"
     assert 1 <= int(resumed[1]) < 6, "the run ended before it was requeued"
