@@ -15,6 +15,7 @@ from hydra import compose, initialize_config_module
 
 from cpgquad.config import make_coopt, register_all
 from cpgquad.gaits import GaitRecord
+from cpgquad.morphology import MORPHOLOGY_FIELDS
 from cpgquad.search import searchers
 
 SMOKE = ["experiment=smoke", "iterations=4"]  # 2 hand-set + 4 searched bodies
@@ -23,8 +24,10 @@ DOCUMENTED_ITERATION_COLUMNS = [
     "episode_return", "distance", "energy", "mechanical_energy", "cost_of_transport",
     "training_return", "training_episodes",
     "phase_fl", "phase_fr", "phase_hl", "phase_hr", "candidates", "best_candidate_fitness",
-    "timesteps", "wall_time",
+    "timesteps", "wall_time", "time_training", "time_evaluation", "time_search_rollouts",
+    "time_search_proposals", "time_checkpoint", "time_tracking", "time_iteration",
 ]  # fmt: skip
+TIME_PARTS = [c for c in DOCUMENTED_ITERATION_COLUMNS if c.startswith("time_")][:-1]
 DOCUMENTED_CANDIDATE_COLUMNS = [
     "iteration", "candidate", "optimizer", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6",
     "fitness", "episode_return", "distance", "energy", "steps", "fell", "mechanical_energy",
@@ -57,7 +60,11 @@ def table(path: Path) -> list[dict]:
 
 
 def without_wall_time(rows):
-    return [{k: v for k, v in row.items() if k != "wall_time"} for row in rows]
+    """The rows without the columns that measure time (they differ from run to run)."""
+    return [
+        {k: v for k, v in row.items() if k != "wall_time" and not k.startswith("time_")}
+        for row in rows
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +97,94 @@ def test_smoke_run_writes_the_documented_files(smoke_run):
     pointer = json.loads((smoke_run / "checkpoints" / "latest.json").read_text())
     assert pointer == {"folder": "iter-0005"}
     assert sorted(p.name for p in (smoke_run / "checkpoints").iterdir()) == [
-        "iter-0005", "latest.json"]  # fmt: skip
+        "iter-0005", "latest.json", "replay"]  # fmt: skip
+    # the replay log holds exactly the chunks the last manifest lists
+    last = smoke_run / "checkpoints" / "iter-0005"
+    manifest = json.loads((last / "replay_buffers.json").read_text())
+    listed = {
+        (last / c["file"]).resolve()
+        for state in manifest["buffers"].values()
+        for c in state["chunks"]
+    }
+    assert set((smoke_run / "checkpoints" / "replay").rglob("*.npz")) == listed
+    pop = manifest["buffers"]["pop"]
+    # D_pop keeps every transition: one chunk per checkpoint, 24 new rows each, in order
+    assert pop["added"] == 6 * 24 and [c["rows"] for c in pop["chunks"]] == [24] * 6
+    assert [c["first"] for c in pop["chunks"]] == [24 * k for k in range(6)]
+    # D_ind is emptied for every body: only the last body's rows are listed
+    assert [c["rows"] for c in manifest["buffers"]["ind"]["chunks"]] == [24]
+
+
+def test_the_cost_breakdown_adds_up_to_each_iterations_wall_time(smoke_run):
+    rows = table(smoke_run / "iterations.csv")
+    for row in rows:
+        parts = [float(row[c]) for c in TIME_PARTS]
+        total = float(row["time_iteration"])
+        assert min(parts) >= 0 and abs(sum(parts) - total) <= 0.05 * total, row
+        assert float(row["time_training"]) > 0 and float(row["time_checkpoint"]) > 0
+        assert (float(row["time_search_rollouts"]) > 0) == (int(row["candidates"]) > 0)
+    assert float(rows[0]["time_tracking"]) == 0  # the first row has no earlier row to write
+    assert all(float(r["time_tracking"]) > 0 for r in rows[1:])
+    # the laps tile the run: their sum is the wall time of the whole run
+    wall = [float(r["wall_time"]) for r in rows]
+    assert sum(float(r["time_iteration"]) for r in rows) == pytest.approx(wall[-1], rel=0.05)
+
+
+def _summary(run_dir: Path) -> list[str]:
+    """The lines after "done:" in the run's log (Hydra's ``coopt.log``), without the prefix."""
+    lines = [line.split(" - ", 1)[-1] for line in (run_dir / "coopt.log").read_text().splitlines()]
+    return lines[next(i for i, line in enumerate(lines) if line.startswith("done: ")) :]
+
+
+def _command(summary: list[str], label: str) -> list[str]:
+    (line,) = [line for line in summary if line.strip().startswith(label)]
+    return line.split(":", 1)[1].split()
+
+
+def test_the_run_ends_with_the_best_body_and_next_commands_that_work(smoke_run):
+    summary = _summary(smoke_run)
+    rows = table(smoke_run / "iterations.csv")
+    best = max(rows, key=lambda r: float(r["fitness"]))
+    assert summary[0].startswith(f"done: {len(rows)} iterations in ")
+    assert f"best body: iteration {best['iteration']}," in summary[1]
+    assert f"fitness {float(best['fitness']):.2f}," in summary[1]
+    assert summary[2].startswith(f"run folder: {smoke_run} ")
+    gaits = _command(summary, "gait study")
+    assert gaits[:3] == ["cpgquad-gaits", "mode=pso", "cpg=paper"]
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        body = compose(config_name="gaits", overrides=gaits[1:]).morphology
+    xi = [body[name] for name in MORPHOLOGY_FIELDS]
+    assert xi == pytest.approx([float(best[f"xi{k}"]) for k in range(1, 7)], abs=5e-4)
+    export = _command(summary, "Arduino sketch")
+    assert export[:2] == ["cpgquad-export", f"source={smoke_run}"]
+    assert "(refused unless the run used cpg=mg90s)" in " ".join(export)  # smoke: the paper's CPG
+    notebook = _command(summary, "analysis notebook")
+    assert notebook[0] == "papermill" and notebook[-2:] == ["RUN_FOLDER", str(smoke_run)]
+    assert _command(summary, "searched bodies") == [
+        "optuna-dashboard", str(smoke_run / "optuna.journal")]  # fmt: skip
+
+
+def test_main_job_uses_the_servo_cpg_and_its_gait_goes_to_the_export(tmp_path):
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        quick = compose(config_name="coopt", overrides=["experiment=quick"])
+        mg90s = compose(config_name="coopt", overrides=["cpg=mg90s"])
+        default = compose(config_name="coopt")
+    assert quick.cpg == mg90s.cpg and quick.cpg.f == 4.0
+    assert default.cpg.f == 10.0  # the library's default stays the paper's
+    folder = tmp_path / "run"
+    run = coopt(*SMOKE, "iterations=1", "cpg=mg90s", f"hydra.run.dir={folder}", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-3000:]
+    export = _command(_summary(folder), "Arduino sketch")
+    assert export == ["cpgquad-export", f"source={folder}", "out=arduino"]
+    script = shutil.which("cpgquad-export")
+    sketch = subprocess.run(
+        [script, *export[1:]], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert sketch.returncode == 0, sketch.stderr[-2000:]
+    (ino,) = (tmp_path / "arduino").glob("*/*.ino")
+    assert sketch.stdout.strip().endswith(str(ino.name))
 
 
 def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):
@@ -192,6 +286,7 @@ def test_bad_overrides_end_with_a_clear_error(tmp_path, args, fragment):
             ["experiment=smoke", "torch_threads=0"],
             "torch_threads = 0 must be a whole number >= 1 or null",
         ),
+        (["experiment=smoke", "agent.device=gpu"], "agent.device = 'gpu' is not allowed"),
         (["agent=sac"], "co-optimisation needs agent=dual_sac"),
         (["experiment=smoke", "env=vanilla"], "the morphology search needs env=cpg"),
     ],
@@ -223,6 +318,10 @@ def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
     rows = table(folder / "iterations.csv")
     assert [e.step for e in fitness] == [0, 1, 2]
     assert [e.value for e in fitness] == pytest.approx([float(r["fitness"]) for r in rows])
+    for column in DOCUMENTED_ITERATION_COLUMNS:
+        if column.startswith("time_"):
+            logged = [e.value for e in coopt_events.Scalars(f"coopt/{column}")]
+            assert logged == pytest.approx([float(r[column]) for r in rows], rel=1e-6)
     (training_dir,) = [p for p in (folder / "tensorboard").iterdir() if p.name != "coopt"]
     training_tags = EventAccumulator(str(training_dir)).Reload().Tags()["scalars"]
     assert any(t.startswith("train/pop/") for t in training_tags)
