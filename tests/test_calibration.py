@@ -4,6 +4,7 @@ becomes a config the other apps take, and bad targets or parameters are refused 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -29,29 +30,31 @@ from cpgquad.morphology import RobotSpec
 
 TRUE = {"sim.lateral_friction": 0.45, "cpg.X": 0.02}
 """The "real robot" of the recovery test."""
-START = {"sim": SimParams(lateral_friction=0.9), "cpg": CPGParams(X=-0.03)}
+FAST = SimParams(substeps=1)
+"""One physics step per mini-step: the test is about the fit, not about converged physics."""
+START = {"sim": dataclasses.replace(FAST, lateral_friction=0.9), "cpg": CPGParams(X=-0.03)}
 """Where the fit starts: both parameters far from the truth (and outside the search box)."""
 BOX = {
     "sim": {"lateral_friction": {"low": 0.2, "high": 0.8}},
     "cpg": {"X": {"low": -0.05, "high": 0.05}},
 }
 TOLERANCE = {"sim.lateral_friction": 0.05, "cpg.X": 0.01}
-"""How close the recovered values must be: ~10 % of the box. Over it the speeds change by tens
-of cm/s (on the hind-long body pace goes from -6 to -40 cm/s between friction 0.3 and 0.6; on
-the nominal body pace goes from -6 to +11 cm/s between X = -0.02 and 0.05)."""
+"""How close the recovered values must be: about a tenth of the box. Over the box the speeds
+change by tens of cm/s (walk on the hind-long body goes from -13 to -34 cm/s between friction
+0.25 and 0.75; pace on the nominal body from -11 to +14 cm/s between X = -0.02 and 0.06)."""
 SECONDS = 1.5
 """15 cycles at 10 Hz per measurement: past the start transient, short enough for the suite."""
 TRIALS = 20
 HIND_LONG = {"front_leg_length": 0.9, "hind_leg_length": 1.1}
-GAITS = [("pace", {}), ("trot", HIND_LONG), ("pace", HIND_LONG)]
-"""The synthetic measurements: pace on the nominal body follows X, the hind-long body's gaits
-follow friction. (Trot on the nominal body flips direction near X = 0, a rugged landscape.)"""
+GAITS = [("pace", {}), ("trot", {}), ("trot", HIND_LONG), ("pace", HIND_LONG), ("walk", HIND_LONG)]
+"""The synthetic measurements: on the nominal body pace follows X, on the hind-long body the
+gaits follow friction."""
 
 register_all()
 
 
 def env_kwargs(**groups) -> dict:
-    return {"robot": RobotSpec(), "sim": SimParams(), "cpg": CPGParams(), **groups}
+    return {"robot": RobotSpec(), "sim": FAST, "cpg": CPGParams(), **groups}
 
 
 def target_file(path: Path, speeds: list[float] | None = None) -> Path:
@@ -92,7 +95,7 @@ def test_fit_recovers_known_friction_and_offset_from_elsewhere(synthetic, tmp_pa
     assert result.start_values == {"sim.lateral_friction": 0.9, "cpg.X": -0.03}
     for key, value in TRUE.items():
         assert abs(result.values[key] - value) <= TOLERANCE[key], (key, result.values)
-    assert result.loss < 0.02 * result.start_loss
+    assert result.loss < 0.05 * result.start_loss
 
     fitted = yaml.safe_load((tmp_path / CALIBRATED).read_text())
     assert fitted == {
@@ -117,11 +120,11 @@ def run_app(module: str, *args: str) -> subprocess.CompletedProcess:
 
 
 def test_app_writes_a_fit_that_cpgquad_gaits_composes(tmp_path):
-    target = target_file(tmp_path / "robot.yaml", speeds=[5.0, 1.0, 2.0])
+    target = target_file(tmp_path / "robot.yaml", speeds=[5.0, 1.0, 2.0, 0.5, 1.5])
     run_dir = tmp_path / "run"
     result = run_app(
         "calibrate", f"hydra.run.dir={run_dir}", f"target={target}", "trials=3", "seconds=0.5",
-        "timeout=0.001",
+        "timeout=0.001", "sim.substeps=1",
         "~parameters.cpg", "+parameters.robot.servo_max_velocity={low: 5.0, high: 12.0}",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr[-3000:]

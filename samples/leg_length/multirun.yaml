@@ -2,7 +2,7 @@ hydra:
   run:
     dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: /tmp/cpgq6/leg_length
+    dir: /tmp/calib_sens2/table2
     subdir: ${hydra.job.num}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -110,18 +110,20 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=/tmp/cpgq6/leg_length
+    - hydra.sweep.dir=/tmp/calib_sens2/table2
     - hydra.mode=MULTIRUN
     task:
     - mode=classical
     - workers=0
     - steps=100
+    - contact_cycles=1
+    - contact_warmup=0
     - morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2
     - morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2
   job:
     name: gaits
     chdir: null
-    override_dirname: mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
+    override_dirname: contact_cycles=1,contact_warmup=0,mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
     id: ???
     num: ???
     config_name: gaits
@@ -135,19 +137,20 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /tmp/cpgq6
+    cwd: /tmp/calib_phys_repo
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: cpgquad.conf
-      schema: pkg
+    - path: /tmp/calib_phys_repo/cpgquad/conf
+      schema: file
       provider: main
     - path: ''
       schema: structured
       provider: schema
     output_dir: ???
     choices:
+      calibrated: null
       morphology: nominal
       env: cpg
       sim: pybullet
@@ -172,8 +175,12 @@ robot:
   leg_radius: 0.005
   leg_density: 1240.0
   edge_offset: 0.01
-  servo_max_torque: 0.2
+  servo: hobby
+  servo_max_torque: 0.176
   servo_max_velocity: 10.47
+  servo_lag: 0.01
+  servo_deadband: 0.0079
+  servo_frame_period_us: 20000
   joint_lower: -1.5707963267948966
   joint_upper: 1.5707963267948966
 cpg:
@@ -186,8 +193,17 @@ cpg:
   dt: ${sim.dt}
 sim:
   dt: 0.004166666666666667
+  substeps: 5
+  solver_iterations: 50
   gravity: -9.81
-  lateral_friction: 0.8
+  lateral_friction: 0.5
+  spinning_friction: 0.0
+  rolling_friction: 0.0
+  restitution: 0.0
+  contact_erp: 0.2
+  global_cfm: 0.0
+  linear_damping: 0.0
+  angular_damping: 0.0
   position_gain: 0.3
   velocity_gain: 1.0
   alpha1: 0.001
@@ -239,8 +255,9 @@ pso:
 policy:
   path: null
   network: individual
-contact_cycles: 4
-contact_warmup: 10
+contact_cycles: 1
+contact_warmup: 0
 record: false
 record_steps: 20
 record_every: 8
+torch_threads: 1

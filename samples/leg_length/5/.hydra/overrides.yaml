@@ -1,5 +1,7 @@
 - mode=classical
 - workers=0
 - steps=100
+- contact_cycles=1
+- contact_warmup=0
 - morphology.front_leg_length=0.9
 - morphology.hind_leg_length=0.8
