@@ -1,0 +1,7 @@
+- mode=classical
+- workers=0
+- steps=50
+- contact_cycles=1
+- contact_warmup=0
+- morphology.front_leg_length=1.0
+- morphology.hind_leg_length=0.8

@@ -1,0 +1,8 @@
+- mode=classical
+- workers=0
+- steps=50
+- contact_cycles=1
+- contact_warmup=0
+- morphology.front_leg_length=1.2
+- morphology.hind_leg_length=1.2
+- sim.substeps=1
