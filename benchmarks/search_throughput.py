@@ -1,13 +1,16 @@
 """Candidate-evaluation throughput against raw PyBullet, side by side in one process.
 
-The evaluator rolls out a batch of candidate bodies with a policy (here: a fixed trot, so the
-benchmark measures simulation and plumbing, not a network) over ``--workers`` processes. Its
-simulation rate (physics steps per second, summed over all candidates) is divided by the raw
-PyBullet rate of one process times the number of workers, measured in the same run.
+The evaluator rolls out a batch of candidate bodies over ``--workers`` processes, as the
+search does: with a pi_pop snapshot (:class:`~cpgquad.rollouts.ActorPolicy` of an untrained
+DualSAC, 256 x 256), which each worker holds and runs itself. For context it also runs a fixed
+trot given as a plain function, which the evaluator keeps in this process and so exchanges
+actions and observations with the workers every RL step. Each simulation rate (physics steps
+per second, summed over all candidates) is divided by the raw PyBullet rate of one process
+times the number of workers, measured in the same run.
 
-    python benchmarks/search_throughput.py [--workers 2] [--candidates 30] [--horizon 20]
+    python -m benchmarks.search_throughput [--workers 2] [--candidates 30] [--horizon 20]
 
-The last line is that ratio (median over interleaved rounds).
+The last line is the pi_pop ratio (median over interleaved rounds).
 """
 
 from __future__ import annotations
@@ -16,12 +19,15 @@ import argparse
 import statistics
 import time
 
+import gymnasium as gym
 import numpy as np
+import torch as th
 
 import cpgquad
 from benchmarks.env_throughput import raw_rate
+from cpgquad.agents import DualSAC, MorphologyPolicy
 from cpgquad.gaits import CLASSICAL_GAITS
-from cpgquad.rollouts import CandidateEvaluator
+from cpgquad.rollouts import ActorPolicy, CandidateEvaluator
 
 
 def trot(obs: np.ndarray) -> np.ndarray:
@@ -41,26 +47,34 @@ def main() -> None:
     steps_per_cycle = cpgquad.CPGParams().steps_per_cycle
     targets = np.tile(cpgquad.CPG().cycle(CLASSICAL_GAITS["trot"]), (args.horizon * 4, 1))
 
-    ratios = []
+    th.set_num_threads(1)
+    agent = DualSAC(MorphologyPolicy, gym.make(cpgquad.CPG_ENV_ID), device="cpu", seed=0)
+    policies = {
+        "trot (per-step trips)": trot,
+        "pi_pop (in the workers)": ActorPolicy(agent.pop_policy),
+    }
+    ratios: dict[str, list[float]] = {name: [] for name in policies}
     with CandidateEvaluator(horizon=args.horizon, workers=args.workers) as evaluator:
-        evaluator.evaluate(trot, bodies[: max(args.workers, 1)])  # start the workers
+        for policy in policies.values():  # start the workers, hand them pi_pop
+            evaluator.evaluate(policy, bodies[: max(args.workers, 1)])
         for round_index in range(args.rounds):
-            start = time.perf_counter()
-            results = evaluator.evaluate(trot, bodies)
-            elapsed = time.perf_counter() - start
-            sim_steps = sum(r.steps for r in results) * steps_per_cycle
-            search_rate = sim_steps / elapsed
-            raw = raw_rate(targets, robot, sim, read_state=False)
-            ratio = search_rate / (raw * max(args.workers, 1))
-            ratios.append(ratio)
-            print(
-                f"round {round_index}: evaluation {search_rate:9.0f} sim steps/s with "
-                f"{args.workers} workers | raw PyBullet {raw:9.0f} steps/s (1 process)"
-            )
-    print(
-        "evaluation sim steps/s / (raw PyBullet steps/s x workers) = "
-        f"{statistics.median(ratios):.3f}"
-    )
+            for name, policy in policies.items():
+                start = time.perf_counter()
+                results = evaluator.evaluate(policy, bodies)
+                elapsed = time.perf_counter() - start
+                sim_steps = sum(r.steps for r in results) * steps_per_cycle
+                raw = raw_rate(targets, robot, sim, read_state=False)
+                ratios[name].append(sim_steps / elapsed / (raw * max(args.workers, 1)))
+                print(
+                    f"round {round_index} {name}: evaluation {sim_steps / elapsed:9.0f} sim "
+                    f"steps/s with {args.workers} workers | raw PyBullet {raw:9.0f} steps/s "
+                    "(1 process)"
+                )
+    for name, values in ratios.items():
+        print(
+            f"{name}: evaluation sim steps/s / (raw PyBullet steps/s x workers) = "
+            f"{statistics.median(values):.3f}"
+        )
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
-from cpgquad.rollouts import CandidateEvaluator, Policy
+from cpgquad.rollouts import ActorPolicy, CandidateEvaluator, Policy
 from cpgquad.search import MorphologySearcher, derived_seed
 
 _LOGGER = logging.getLogger("cpgquad.coopt")
@@ -117,11 +117,12 @@ class CoOptimization:
             Monitor(env), seed=self.settings.seed, tensorboard_log=tensorboard
         )
 
-    def _policy(self, network: str, record: list | None = None) -> Policy:
+    def _gait_policy(self, record: list) -> Policy:
+        """pi_ind, run here so that its actions can be recorded."""
+
         def act(obs: np.ndarray) -> np.ndarray:
-            actions = self.agent.predict(obs, deterministic=True, network=network)[0]
-            if record is not None:
-                record.append(actions[0])
+            actions = self.agent.predict(obs, deterministic=True, network="individual")[0]
+            record.append(actions[0])
             return actions
 
         return act
@@ -140,9 +141,8 @@ class CoOptimization:
             )
         ]
 
-    def _search(self, iteration: int, watch: Stopwatch) -> Morphology:
+    def _search(self, iteration: int, watch: Stopwatch, policy: ActorPolicy) -> Morphology:
         """Lines 19-27: propose, evaluate with pi_pop, return the argmax."""
-        policy = self._policy("population")
         with watch.part("search_proposals"):
             self.searcher.begin(iteration, self.agent)
             candidates = self.searcher.ask()
@@ -173,13 +173,15 @@ class CoOptimization:
             )
         actions: list[np.ndarray] = []
         with watch.part("evaluation"):
-            evaluation = self.evaluator.evaluate(self._policy("population"), [xi])[0]
+            # one copy of pi_pop for the body and the search: the workers receive it once
+            pi_pop = ActorPolicy(self.agent.pop_policy)
+            evaluation = self.evaluator.evaluate(pi_pop, [xi])[0]
             self.evaluator.evaluate(
-                self._policy("individual", actions), [xi], horizon=settings.evaluation.gait_steps
+                self._gait_policy(actions), [xi], horizon=settings.evaluation.gait_steps
             )
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
-        xi_new = self._search(iteration, watch) if searching else xi
+        xi_new = self._search(iteration, watch, pi_pop) if searching else xi
         candidates = self._candidate_rows(iteration) if searching else []
         row = {
             "iteration": iteration,

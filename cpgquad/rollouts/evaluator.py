@@ -1,9 +1,17 @@
 """Fitness of many candidate bodies at once: deterministic pi_pop rollouts (eq 30).
 
-The candidates of one ``ask`` run side by side: every RL step, the observations of all
-still-running candidates go through the policy in one forward pass, and the actions go back
-to the environments. Environments live in worker processes (``workers`` of them, each with
-its own PyBullet clients) or, with ``workers=0``, in this process.
+The candidates of one ``ask`` run side by side: every RL step, the observations of the
+candidates go through the policy in one forward pass, and the actions go back to the
+environments. Environments live in worker processes (``workers`` of them, each with its own
+PyBullet clients) or, with ``workers=0``, in this process.
+
+With an :class:`~cpgquad.rollouts.policy.ActorPolicy` each worker holds a copy of the policy
+(sent once, when it changes) and runs its share of the candidates to the end by itself: one
+message per worker and rollout batch instead of one per RL step, and the main process is free
+while the workers use the cores. Any other policy (a plain function of the batch, such as the
+gait experiments' constant phases) stays in this process and the workers step envs on request.
+Both run the same rollout loop (:func:`run_rollouts`), so a row-stable policy gives the same
+numbers either way.
 """
 
 from __future__ import annotations
@@ -21,9 +29,48 @@ from cpgquad.errors import ConfigError, require_whole
 from cpgquad.morphology import Morphology
 from cpgquad.observation import OBS_DIM
 from cpgquad.rollouts.evaluation import Evaluation
+from cpgquad.rollouts.policy import ActorPolicy
 
 Policy = Callable[[np.ndarray], np.ndarray]
 """Maps a batch of observations (n, 46) to a batch of actions (n, 4)."""
+Step = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, ...]]
+"""``EnvBatch.step``'s signature: (actions, running) -> obs, reward, fell, distance, energy."""
+OUTCOMES = ("fitness", "episode_return", "distance", "energy", "steps", "fell")
+
+
+def run_rollouts(
+    policy: Policy, obs: np.ndarray, step: Step, horizon: int, discount: float
+) -> dict[str, np.ndarray]:
+    """Roll out every candidate from ``obs`` for ``horizon`` RL steps or until it falls.
+
+    Returns the per-candidate :data:`OUTCOMES` (fitness is the ``discount``-ed return of
+    eq 30). A fallen candidate keeps its last observation in the batch the policy sees, so the
+    policy's batch has the same rows every step.
+    """
+    count = len(obs)
+    running = np.ones(count, dtype=bool)
+    fitness, total, energy = np.zeros(count), np.zeros(count), np.zeros(count)
+    distance, steps = np.zeros(count), np.zeros(count, dtype=int)
+    fell = np.zeros(count, dtype=bool)
+    weight = 1.0
+    for _ in range(horizon):
+        actions = np.asarray(policy(obs), dtype=np.float32).reshape(count, -1)
+        step_obs, reward, step_fell, step_distance, step_energy = step(actions, running)
+        fitness[running] += weight * reward[running]
+        total[running] += reward[running]
+        energy[running] += step_energy[running]
+        distance[running] = step_distance[running]
+        steps[running] += 1
+        obs = np.where(running[:, None], step_obs, obs)
+        fell |= running & step_fell.astype(bool)
+        running &= ~step_fell.astype(bool)
+        weight *= discount
+        if not running.any():
+            break
+    return dict(zip(OUTCOMES, (fitness, total, distance, energy, steps, fell), strict=True))
+
+
+_KINDS = (float, float, float, float, int, bool)  # the Evaluation field types, OUTCOMES order
 
 
 class EnvBatch:
@@ -32,6 +79,7 @@ class EnvBatch:
     def __init__(self, env_kwargs: dict[str, Any]) -> None:
         self.env_kwargs = env_kwargs
         self.envs: list = []
+        self.policy: ActorPolicy | None = None
 
     def reset(self, morphologies: Sequence[np.ndarray], seeds: Sequence[int]) -> np.ndarray:
         while len(self.envs) < len(morphologies):
@@ -55,6 +103,27 @@ class EnvBatch:
             obs[i], reward[i], fell[i] = o, r, terminated
             distance[i], energy[i] = info["distance"], info["energy"]
         return obs, reward, fell, distance, energy
+
+    def hold(self, policy: ActorPolicy) -> None:
+        """Keep ``policy`` for the next :meth:`rollout` calls."""
+        import torch  # only workers that run a policy need it
+
+        torch.set_num_threads(1)  # the workers already fill the cores
+        self.policy = policy
+
+    def rollout(
+        self,
+        morphologies: Sequence[np.ndarray],
+        seeds: Sequence[int],
+        horizon: int,
+        discount: float,
+        token: str,
+    ) -> dict[str, np.ndarray]:
+        """Reset to ``morphologies`` and roll them out with the held policy (named ``token``)."""
+        if self.policy is None or self.policy.token != token:
+            raise RuntimeError(f"this worker does not hold policy {token}")
+        obs = self.reset(morphologies, seeds)
+        return run_rollouts(self.policy, obs, self.step, horizon, discount)
 
     def close(self) -> None:
         for env in self.envs:
@@ -99,6 +168,7 @@ class CandidateEvaluator:
         self._local: EnvBatch | None = None
         self._pipes: list = []
         self._processes: list = []
+        self._held: list[str | None] = []  # the token of the policy each worker holds
 
     def _start(self) -> None:
         if self.workers == 0:
@@ -118,6 +188,7 @@ class CandidateEvaluator:
             child.close()
             self._pipes.append(parent)
             self._processes.append(process)
+            self._held.append(None)
 
     def _call(self, command: str, chunks: list[tuple]) -> list:
         if self._local is not None:
@@ -137,46 +208,46 @@ class CandidateEvaluator:
         if not morphologies:
             return []
         self._start()
-        count = len(morphologies)
+        count, horizon = len(morphologies), horizon or self.horizon
         parts = 1 if self._local is not None else min(self.workers, count)
         splits = np.array_split(np.arange(count), parts)
         xis = [m.to_array() for m in morphologies]
-        obs = np.concatenate(
-            self._call("reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits])
-        )
-        running = np.ones(count, dtype=bool)
-        fitness, total, energy = np.zeros(count), np.zeros(count), np.zeros(count)
-        distance, steps = np.zeros(count), np.zeros(count, dtype=int)
-        fell = np.zeros(count, dtype=bool)
-        weight = 1.0
-        for _ in range(horizon or self.horizon):
-            actions = np.asarray(policy(obs), dtype=np.float32).reshape(count, -1)
-            results = self._call("step", [(actions[idx], running[idx]) for idx in splits])
-            step_obs, reward, step_fell, step_distance, step_energy = (
-                np.concatenate([r[k] for r in results]) for k in range(5)
+        if isinstance(policy, ActorPolicy) and self._local is None:
+            self._send_policy(policy, parts)
+            payloads = [
+                (
+                    [xis[i] for i in idx],
+                    [self.seed] * len(idx),
+                    horizon,
+                    self.discount,
+                    policy.token,
+                )
+                for idx in splits
+            ]
+            results = self._call("rollout", payloads)
+            outcomes = {k: np.concatenate([r[k] for r in results]) for k in OUTCOMES}
+        else:
+            obs = np.concatenate(
+                self._call(
+                    "reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits]
+                )
             )
-            fitness[running] += weight * reward[running]
-            total[running] += reward[running]
-            energy[running] += step_energy[running]
-            distance[running] = step_distance[running]
-            steps[running] += 1
-            obs = np.where(running[:, None], step_obs, obs)
-            fell |= running & step_fell.astype(bool)
-            running &= ~step_fell.astype(bool)
-            weight *= self.discount
-            if not running.any():
-                break
+
+            def step(actions: np.ndarray, running: np.ndarray) -> tuple[np.ndarray, ...]:
+                results = self._call("step", [(actions[idx], running[idx]) for idx in splits])
+                return tuple(np.concatenate([r[k] for r in results]) for k in range(5))
+
+            outcomes = run_rollouts(policy, obs, step, horizon, self.discount)
         return [
-            Evaluation(
-                float(fitness[i]),
-                float(total[i]),
-                float(distance[i]),
-                float(energy[i]),
-                int(steps[i]),
-                bool(fell[i]),
-            )
+            Evaluation(*(kind(outcomes[k][i]) for k, kind in zip(OUTCOMES, _KINDS, strict=True)))
             for i in range(count)
         ]
+
+    def _send_policy(self, policy: ActorPolicy, parts: int) -> None:
+        """Give the first ``parts`` workers ``policy`` unless they all hold it already."""
+        if any(token != policy.token for token in self._held[:parts]):
+            self._call("hold", [(policy,)] * parts)
+            self._held[:parts] = [policy.token] * parts
 
     def close(self) -> None:
         """Stop the workers and close every env."""
@@ -187,7 +258,7 @@ class CandidateEvaluator:
             process.join(timeout=10)
             if process.is_alive():
                 process.terminate()
-        self._pipes, self._processes = [], []
+        self._pipes, self._processes, self._held = [], [], []
         if self._local is not None:
             self._local.close()
             self._local = None
