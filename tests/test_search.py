@@ -54,6 +54,24 @@ def test_bo_is_deterministic_and_fresh_each_iteration():
     assert len(searcher.candidates) == 8
 
 
+def test_bo_suggests_on_one_blas_thread(monkeypatch):
+    from bayes_opt import BayesianOptimization
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    threads = []
+    suggest = BayesianOptimization.suggest
+
+    def recording(self):
+        threads.append(max(i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"))
+        return suggest(self)
+
+    monkeypatch.setattr(BayesianOptimization, "suggest", recording)
+    searcher = BayesianSearcher(MorphologyBounds(), seed=0, random_steps=4, bo_steps=2)
+    with threadpool_limits(limits=2):  # as on a 2-core machine
+        run_search(searcher)
+    assert threads == [1, 1]
+
+
 def test_derived_seed_depends_on_every_part():
     assert derived_seed(0, 1, "bo") == derived_seed(0, 1, "bo")
     assert len({derived_seed(0, 1, "bo"), derived_seed(1, 0, "bo"), derived_seed(0, 1, "x")}) == 3

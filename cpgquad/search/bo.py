@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology
@@ -91,18 +92,22 @@ class BayesianSearcher(OptunaSearcher):
         remaining = config.random_steps + config.bo_steps - told
         if remaining <= 0:
             return []
-        optimizer = self._optimizer()
-        self._rounds += 1
-        liar = min(e.fitness for e in self.evaluations)
-        batch = []
-        for _ in range(min(config.batch_size, remaining)):
-            point = optimizer.suggest()
-            values = np.clip(
-                [point[n] for n in MORPHOLOGY_FIELDS], self.bounds.low, self.bounds.high
-            )
-            candidate = Morphology.from_array(values, bounds=self.bounds)
-            batch.append(candidate)
-            optimizer.register(params=candidate.to_dict(), target=liar)
+        # The GP's matrices are tiny (at most a few dozen points): threaded BLAS only adds
+        # synchronisation, which on cores busy with rollouts or other jobs made each suggestion
+        # ~10x slower (benchmarks/gp_cost.py); one thread proposes the same points.
+        with threadpool_limits(limits=1):
+            optimizer = self._optimizer()
+            self._rounds += 1
+            liar = min(e.fitness for e in self.evaluations)
+            batch = []
+            for _ in range(min(config.batch_size, remaining)):
+                point = optimizer.suggest()
+                values = np.clip(
+                    [point[n] for n in MORPHOLOGY_FIELDS], self.bounds.low, self.bounds.high
+                )
+                candidate = Morphology.from_array(values, bounds=self.bounds)
+                batch.append(candidate)
+                optimizer.register(params=candidate.to_dict(), target=liar)
         return batch
 
     def tell(self, candidates: Sequence[Morphology], evaluations: Sequence[Evaluation]) -> None:
