@@ -7,7 +7,9 @@ reads the observation needs to the raw loop, to show where the overhead goes.
 
     python benchmarks/env_throughput.py [--cycles 200] [--rounds 5]
 
-The last line is the ratio env mini-steps/s ÷ raw steps/s (median over interleaved rounds).
+The env's floor is the third loop: raw stepping plus the state reads the observation needs
+(the env cannot observe less). The last line is env mini-steps/s ÷ that floor's steps/s
+(median over interleaved rounds); env ÷ raw stepping alone is printed before it as context.
 """
 
 from __future__ import annotations
@@ -107,14 +109,13 @@ def main() -> None:
             f"round {round_index}: raw {raw_steps_per_s:9.0f} steps/s | raw + state reads "
             f"{read_steps_per_s:9.0f} | CPG env {env_steps_per_s:9.0f} mini-steps/s"
         )
-    env_ratio = statistics.median(ratios)
-    read_ratio = statistics.median(read_ratios)
-    print(f"state reads alone cost: raw+reads / raw = {read_ratio:.3f}")
+    floor_ratios = [e / r for e, r in zip(ratios, read_ratios, strict=True)]
+    print(f"state reads alone cost: raw+reads / raw = {statistics.median(read_ratios):.3f}")
+    print(f"context: env mini-steps/s / raw PyBullet steps/s = {statistics.median(ratios):.3f}")
     print(
-        "python in the env (CPG, obs, reward, wrappers): env / (raw+reads) = "
-        f"{env_ratio / read_ratio:.3f}"
+        "env mini-steps/s / (raw PyBullet + state reads) steps/s = "
+        f"{statistics.median(floor_ratios):.3f}"
     )
-    print(f"env mini-steps/s / raw PyBullet steps/s = {env_ratio:.3f}")
 
 
 if __name__ == "__main__":

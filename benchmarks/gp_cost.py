@@ -8,7 +8,7 @@ search would run: its batches (the random ones at once, then the GP-UCB pairs) e
 an untrained pi_pop snapshot over ``--workers`` processes for ``--horizon`` steps, scaled to
 the profile's horizon. Both are measured in this process, side by side.
 
-    python -m benchmarks.gp_cost [--horizon 20] [--workers 2]
+    python -m benchmarks.gp_cost [--horizon 20] [--workers 2] [--profiles quick paper]
 
 The last line is the largest GP share of a search over the profiles (target <= 0.10).
 """
@@ -54,6 +54,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--horizon", type=int, default=20, help="RL steps timed per rollout")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--profiles", nargs="+", choices=sorted(PROFILES), default=list(PROFILES))
     args = parser.parse_args()
     th.set_num_threads(1)
     agent = DualSAC(MorphologyPolicy, gym.make(CPG_ENV_ID), device="cpu", seed=0)
@@ -62,7 +63,8 @@ def main() -> None:
     shares = {}
     with CandidateEvaluator(horizon=args.horizon, workers=args.workers) as evaluator:
         evaluator.evaluate(pi_pop, [MorphologyBounds().sample(rng) for _ in range(2)])  # start
-        for name, (random_steps, bo_steps, horizon) in PROFILES.items():
+        for name in args.profiles:
+            random_steps, bo_steps, horizon = PROFILES[name]
             gp, batches = proposal_seconds(random_steps, bo_steps)
             rollouts = 0.0
             for size in sorted(set(batches)):
