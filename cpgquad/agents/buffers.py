@@ -19,11 +19,15 @@ from __future__ import annotations
 import json
 import os
 import uuid
+import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import psutil
+from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
 from cpgquad.atomic import atomic_write
@@ -57,6 +61,40 @@ class HistoryReplayBuffer(ReplayBuffer):
 def _arrays(buffer: ReplayBuffer) -> dict[str, np.ndarray]:
     # next_observations is absent with optimize_memory_usage=True
     return {name: getattr(buffer, name) for name in _ARRAYS if hasattr(buffer, name)}
+
+
+def transition_bytes(
+    observation_space: spaces.Space, action_space: spaces.Space, optimize_memory_usage: bool
+) -> int:
+    """Bytes one transition takes in an SB3 ``ReplayBuffer`` (observations, next observations
+    unless ``optimize_memory_usage``, action, and float32 reward, done and timeout)."""
+    obs = int(np.prod(observation_space.shape)) * np.dtype(observation_space.dtype).itemsize
+    action = int(np.prod(action_space.shape)) * np.dtype(action_space.dtype).itemsize
+    return obs * (1 if optimize_memory_usage else 2) + action + 3 * 4
+
+
+def check_capacity(
+    capacities: Mapping[str, int],
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    n_envs: int = 1,
+    optimize_memory_usage: bool = False,
+) -> None:
+    """Refuse buffer capacities whose full size exceeds this machine's memory.
+
+    The arrays are mapped lazily, so an oversized buffer would fail only when it fills up,
+    hours into a run (or at once, for sizes numpy cannot map): :class:`ConfigError` names the
+    keys, the size they need and the memory there is.
+    """
+    per = transition_bytes(observation_space, action_space, optimize_memory_usage) * n_envs
+    need = per * sum(capacities.values())
+    total = psutil.virtual_memory().total
+    if need > total:
+        keys = " + ".join(f"{k} = {v:g}" for k, v in capacities.items())
+        raise ConfigError(
+            f"{keys} transitions need {need / 2**30:.1f} GiB when full ({per} bytes each); "
+            f"this machine has {total / 2**30:.1f} GiB: lower them"
+        )
 
 
 def stored_size(buffer: ReplayBuffer) -> int:
@@ -181,7 +219,13 @@ def restore_buffer(buffer: ReplayBuffer, state: dict[str, Any], name: str = "buf
         rows = np.arange(chunk["first"], chunk["first"] + chunk["rows"])
         keep = rows >= oldest
         slots = rows[keep] % capacity if same else rows[keep] - oldest
-        with np.load(chunk["file"]) as data:
+        try:
+            data = np.load(chunk["file"])
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+            raise ConfigError(
+                f"replay chunk {str(chunk['file'])!r} is unreadable ({err})"
+            ) from None
+        with data:
             if set(targets) - set(data.files):
                 raise ConfigError(
                     f"{str(chunk['file'])!r} lacks arrays {sorted(set(targets) - set(data.files))}"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar, Literal, TypeVar
@@ -25,12 +27,14 @@ from stable_baselines3.sac.policies import Actor, SACPolicy
 from cpgquad.agents.buffers import (
     HistoryReplayBuffer,
     ReplayLog,
+    check_capacity,
     log_after_restore,
     read_manifest,
     restore_buffer,
     write_manifest,
 )
 from cpgquad.agents.policies import MorphologyPolicy
+from cpgquad.agents.safe_load import load_checked, load_options
 from cpgquad.agents.twin import TwinSAC, copy_first_half
 from cpgquad.errors import ConfigError
 from cpgquad.morphology import Morphology
@@ -155,6 +159,13 @@ class DualSAC(OffPolicyAlgorithm):
             self._setup_model()
 
     def _setup_model(self) -> None:
+        check_capacity(
+            {"agent.buffer_size": self.buffer_size, "agent.pop_buffer_size": self.pop_buffer_size},
+            self.observation_space,
+            self.action_space,
+            self.n_envs,
+            self.optimize_memory_usage,
+        )
         super()._setup_model()  # lr schedule, seeding, D_ind, the individual policy
         assert self.replay_buffer_class is not None
         if issubclass(self.replay_buffer_class, DictReplayBuffer):
@@ -460,6 +471,43 @@ class DualSAC(OffPolicyAlgorithm):
             else:
                 self._replay_logs[name] = log
 
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfDualSAC],
+        path: str | Path,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        trust: bool = False,
+        **kwargs: Any,
+    ) -> SelfDualSAC:
+        """Load a DualSAC zip without unpickling anything from it (see
+        :mod:`cpgquad.agents.safe_load`).
+
+        A zip with pickled entries that cannot be rebuilt from plain data is refused unless
+        ``trust=True``; a missing, broken or plain-SAC zip raises
+        :class:`~cpgquad.agents.safe_load.ModelFileError` naming the file. ``kwargs`` are
+        SB3's (``train_freq`` too: SB3 pickles it, so pass the config's to continue training).
+        """
+        objects = load_options(
+            path, env, trust, kwargs.get("train_freq", 1), required=("policy", "pop_policy")
+        )
+        return load_checked(super(), path, env=env, device=device, custom_objects=objects, **kwargs)
+
+    def save_replay_buffer(self, path: str | Path | io.BufferedIOBase) -> None:
+        """SB3's call (``CheckpointCallback(save_replay_buffer=True)``, rl-zoo): both D_ind and
+        D_pop, written as :meth:`save_replay_buffers` does into the folder ``path``."""
+        self.save_replay_buffers(_buffer_folder(path, mkdir=True))
+
+    def load_replay_buffer(
+        self, path: str | Path | io.BufferedIOBase, truncate_last_traj: bool = True
+    ) -> None:
+        """Restore D_ind and D_pop from a folder written by :meth:`save_replay_buffer`.
+
+        ``truncate_last_traj`` is SB3's option for HER buffers; DualSAC's buffers are plain
+        ``ReplayBuffer``s, so it has nothing to do.
+        """
+        self.load_replay_buffers(_buffer_folder(path, mkdir=False))
+
     def get_parameters(self) -> dict[str, dict]:
         # the modules' parameters are views of the stacked tensors; clone them so that each
         # network's file holds that network only
@@ -488,3 +536,20 @@ class DualSAC(OffPolicyAlgorithm):
             state_dicts.append("ent_coef_optimizer")
             return state_dicts, ["log_ent_coef"]
         return state_dicts, ["ent_coef_tensor"]
+
+
+def _buffer_folder(path: str | Path | io.BufferedIOBase, mkdir: bool) -> Path:
+    """The folder of both buffers; a file object cannot hold two, so it is refused."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(
+            f"DualSAC keeps two replay buffers (D_ind and D_pop) and writes them into a folder; "
+            f"give a path, not {type(path).__name__}"
+        )
+    folder = Path(path)
+    if mkdir:
+        folder.mkdir(parents=True, exist_ok=True)
+    elif not folder.is_dir():
+        raise FileNotFoundError(
+            f"{folder} is not a DualSAC replay-buffer folder (save_replay_buffer writes one)"
+        )
+    return folder
