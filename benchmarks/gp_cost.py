@@ -1,6 +1,7 @@
 """The GP's share of a BO search: bayes_opt's proposals against the rollouts they plan.
 
-For each documented profile (``quick``: 10 random + 10 GP-UCB steps, 100-step rollouts;
+For each documented profile (``quick``: 10 random + 10 GP-UCB steps, rollouts of 2400 physics
+steps, i.e. its 40 RL steps of the 4 Hz ``cpg=mg90s``, here 100 steps of the default 10 Hz CPG;
 ``paper``: 30 + 30, 1000-step rollouts; both in pairs over 2 workers), the benchmark runs the
 real :class:`~cpgquad.search.bo.BayesianSearcher` search loop (ask/tell, its Optuna journal)
 on a cheap stand-in fitness and times the searcher's own work, then times the rollouts the
