@@ -26,7 +26,7 @@ if [ -s "$dir/slurmctld.pid" ] && kill -0 "$(cat "$dir/slurmctld.pid")" 2>/dev/n
 fi
 rm -rf "$dir"
 mkdir -p "$dir"/{munge,state,spool,log}
-chmod 700 "$dir" "$dir/munge"
+chmod 755 "$dir" "$dir/munge"  # the socket is for every user; the key stays 0600
 
 # munge: a key of our own and a socket inside $dir. --force: munged refuses to run as root or
 # with the key under /tmp otherwise; both are fine for a throw-away test cluster.

@@ -8,11 +8,11 @@ defaults:
   - submitit_slurm
 
 partition: null          # your cluster's partition (sinfo lists them)
-timeout_min: 720         # wall-time limit of each job, minutes
+timeout_min: 720         # minutes: 1.4 x a paper-scale bo run at 2 workers (README, cost table)
 cpus_per_task: 3         # evaluation.workers + 1: the default 2 rollout workers and the learner
-mem_gb: 8
+mem_gb: 3                # measured peak 2.1 GB (main + 2 workers, paper settings); +0.45 GB a worker
 gpus_per_node: 0         # the networks are small; CPU is enough
-tasks_per_node: 1
+tasks_per_node: 1        # one process per job; the rollout workers are its children
 array_parallelism: 32    # jobs of one multirun running at the same time
 # A job that reaches timeout_min is requeued (submitit signals it signal_delay_s before the
 # limit) and resumes; this many times per job, then it ends as timed out. submitit's default
