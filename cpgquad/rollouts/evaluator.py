@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -46,15 +47,16 @@ class EnvBatch:
 
     def step(self, actions: np.ndarray, running: np.ndarray) -> tuple[np.ndarray, ...]:
         """Step the running envs; the others return zeros. Returns obs, reward, fell, distance,
-        energy (each one row per env of the last reset)."""
+        energy, mechanical energy, cost of transport (each one row per env of the last reset)."""
         n = self.active
         obs = np.zeros((n, OBS_DIM), dtype=np.float32)
-        reward, fell, distance, energy = (np.zeros(n) for _ in range(4))
+        reward, fell, distance, energy, work, cot = (np.zeros(n) for _ in range(6))
         for i in np.flatnonzero(running):
             o, r, terminated, _, info = self.envs[i].step(actions[i])
             obs[i], reward[i], fell[i] = o, r, terminated
             distance[i], energy[i] = info["distance"], info["energy"]
-        return obs, reward, fell, distance, energy
+            work[i], cot[i] = info["mechanical_energy"], info["cost_of_transport"]
+        return obs, reward, fell, distance, energy, work, cot
 
     def close(self) -> None:
         for env in self.envs:
@@ -77,6 +79,13 @@ def _worker(connection, env_kwargs: dict[str, Any]) -> None:
         connection.close()
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity, e.g. a SLURM allocation)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 @dataclass
 class CandidateEvaluator:
     """Evaluate morphologies with a policy over ``horizon`` RL steps of the CPG env.
@@ -96,22 +105,30 @@ class CandidateEvaluator:
         if not 0.0 < self.discount <= 1.0:
             raise ConfigError(f"evaluation.discount = {self.discount!r} must be in (0, 1]")
         require_whole("evaluation.workers", self.workers, 0)
+        cores = available_cores()
+        if self.workers > cores:
+            raise ConfigError(
+                f"evaluation.workers = {self.workers} exceeds the {cores} cores this process "
+                f"may use; allowed: 0 (in this process) to {cores}"
+            )
         self._local: EnvBatch | None = None
         self._pipes: list = []
         self._processes: list = []
 
-    def _start(self) -> None:
+    def _start(self, count: int) -> None:
+        """Make sure min(workers, ``count``) workers run (never more workers than candidates)."""
         if self.workers == 0:
             self._local = self._local or EnvBatch(self.env_kwargs)
             return
-        if self._processes:
+        missing = min(self.workers, count) - len(self._processes)
+        if missing <= 0:
             return
         context = mp.get_context("spawn")  # no fork: the parent holds torch threads and PyBullet
         if mp.get_start_method(allow_none=True) not in (None, "spawn", "fork", "forkserver"):
             # Inside joblib's loky workers (Hydra's joblib launcher) the default start method is
             # "loky"; a spawned child restores the parent's default and cannot find that one.
             mp.set_start_method("spawn", force=True)
-        for _ in range(self.workers):
+        for _ in range(missing):
             parent, child = context.Pipe()
             process = context.Process(target=_worker, args=(child, self.env_kwargs), daemon=True)
             process.start()
@@ -136,8 +153,8 @@ class CandidateEvaluator:
         """One deterministic rollout per morphology (``horizon`` RL steps unless given)."""
         if not morphologies:
             return []
-        self._start()
         count = len(morphologies)
+        self._start(count)
         parts = 1 if self._local is not None else min(self.workers, count)
         splits = np.array_split(np.arange(count), parts)
         xis = [m.to_array() for m in morphologies]
@@ -145,19 +162,22 @@ class CandidateEvaluator:
             self._call("reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits])
         )
         running = np.ones(count, dtype=bool)
-        fitness, total, energy = np.zeros(count), np.zeros(count), np.zeros(count)
+        fitness, total, energy, work = (np.zeros(count) for _ in range(4))
+        cot = np.full(count, np.inf)
         distance, steps = np.zeros(count), np.zeros(count, dtype=int)
         fell = np.zeros(count, dtype=bool)
         weight = 1.0
         for _ in range(horizon or self.horizon):
             actions = np.asarray(policy(obs), dtype=np.float32).reshape(count, -1)
             results = self._call("step", [(actions[idx], running[idx]) for idx in splits])
-            step_obs, reward, step_fell, step_distance, step_energy = (
-                np.concatenate([r[k] for r in results]) for k in range(5)
+            step_obs, reward, step_fell, step_distance, step_energy, step_work, step_cot = (
+                np.concatenate([r[k] for r in results]) for k in range(7)
             )
             fitness[running] += weight * reward[running]
             total[running] += reward[running]
             energy[running] += step_energy[running]
+            work[running] += step_work[running]
+            cot[running] = step_cot[running]
             distance[running] = step_distance[running]
             steps[running] += 1
             obs = np.where(running[:, None], step_obs, obs)
@@ -174,6 +194,8 @@ class CandidateEvaluator:
                 float(energy[i]),
                 int(steps[i]),
                 bool(fell[i]),
+                float(work[i]),
+                float(cot[i]),
             )
             for i in range(count)
         ]
