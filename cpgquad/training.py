@@ -3,8 +3,11 @@
 cpgquad-train agent=sac env=vanilla morphology.hind_leg_length=1.2 total_timesteps=200000 seed=1
 
 The Hydra run folder receives ``model.zip``, ``episodes.csv`` (one row per finished episode)
-and ``tensorboard/``. ``episodes.csv`` is written as ``episodes.csv.part`` while training runs
-and renamed once the model is saved, so a run that was stopped early is never mistaken for a
+and ``tensorboard/``; on the CPG env also ``gait.json``, the learned gait
+(:mod:`cpgquad.gaits.learned`), and ``evaluation.csv``, its distance under the evaluation
+protocol (mean and sd over the evaluation seeds, which training never used).
+``episodes.csv`` is written as ``episodes.csv.part`` while training runs and renamed once the
+model and the evaluation are saved, so a run that was stopped early is never mistaken for a
 complete one.
 """
 
@@ -12,8 +15,9 @@ from __future__ import annotations
 
 import csv
 import os
-from collections.abc import Callable
-from dataclasses import dataclass
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -23,12 +27,23 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import SACConfig
+from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import require_whole
+from cpgquad.gaits import PHASE_NAMES, GaitRecord
+from cpgquad.gaits.learned import learned_gait
+from cpgquad.gaits.search import score_gait
+from cpgquad.morphology import Morphology
+from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, SeedSummary
 
 EPISODE_COLUMNS = (
     "episode", "total_timesteps", "return", "length", "distance", "wall_time_s",
     "agent", "env", "seed",
 )  # fmt: skip
+PROBE_COLUMNS = (
+    "rl_steps", "wall_time_s", *PHASE_NAMES, "distance", "distance_sd", "fitness", "fitness_sd",
+    "energy", "energy_sd", "seeds", "fell",
+)  # fmt: skip
+"""Columns of ``evaluation.csv`` and of a :class:`LearnedGaitProbe`'s rows."""
 
 
 @dataclass
@@ -41,9 +56,11 @@ class TrainSettings:
     verbose: int = 0
     log_interval: int = 4  # episodes between SB3 log dumps
     torch_threads: int | None = 1  # intra-op threads; null: torch's default
+    evaluation_steps: int = 100  # RL steps of each rollout scoring the learned gait (CPG env)
+    gait_steps: int = 20  # RL steps whose circular mean of phases is the learned gait
 
     def __post_init__(self) -> None:
-        for key in ("total_timesteps", "log_interval"):
+        for key in ("total_timesteps", "log_interval", "evaluation_steps", "gait_steps"):
             require_whole(key, getattr(self, key))
         require_whole("torch_threads", self.torch_threads, allow_none=True)
 
@@ -85,16 +102,99 @@ class EpisodeCSV(BaseCallback):
 
 
 @dataclass
+class GaitScorer:
+    """Reads the learned gait off a model and scores it under the evaluation protocol.
+
+    :param env_kwargs: the CPG env's ``gym.make`` kwargs, with the ``morphology`` to score on
+    :param protocol: evaluation seeds (and the training seeds they must avoid)
+    :param steps: RL steps of each scoring rollout
+    :param gait_steps: RL steps of the policy whose circular mean is the gait
+    :param network: DualSAC's ``individual`` or ``population`` network
+    """
+
+    env_kwargs: Mapping[str, Any]
+    protocol: EvaluationProtocol = field(default_factory=EvaluationProtocol)
+    steps: int = 100
+    gait_steps: int = 20
+    network: str = "individual"
+
+    def __post_init__(self) -> None:
+        kwargs = {k: v for k, v in self.env_kwargs.items() if k != "morphology"}
+        self.morphology = Morphology.coerce(self.env_kwargs.get("morphology"))
+        self.evaluator = CandidateEvaluator(kwargs, self.steps, 1.0, workers=0)
+
+    def __call__(self, model: Any) -> tuple[tuple[float, ...], SeedSummary]:
+        """The learned gait of ``model`` and its rollouts under the protocol."""
+        gait = learned_gait(
+            model, self.evaluator, self.morphology, self.protocol, self.network, self.gait_steps
+        )
+        summary = score_gait(self.evaluator, self.morphology, gait, self.protocol, self.steps)
+        return tuple(gait.tolist()), summary
+
+    def row(self, model: Any, rl_steps: int, wall_time_s: float) -> dict[str, Any]:
+        """One :data:`PROBE_COLUMNS` row for ``model`` after ``rl_steps`` RL steps."""
+        gait, summary = self(model)
+        return {
+            "rl_steps": rl_steps,
+            "wall_time_s": wall_time_s,
+            **dict(zip(PHASE_NAMES, gait, strict=True)),
+            **summary.to_row(),
+        }
+
+    def close(self) -> None:
+        self.evaluator.close()
+
+
+class LearnedGaitProbe(BaseCallback):
+    """Every ``every`` RL steps of training, score the learned gait (a learning curve).
+
+    ``rows`` collects :data:`PROBE_COLUMNS` rows; wall time counts training only (probing
+    pauses the clock). With ``stop_at``, training stops once the mean distance reaches it.
+    """
+
+    def __init__(
+        self,
+        scorer: GaitScorer,
+        every: int,
+        decision_steps: int = 1,
+        stop_at: float | None = None,
+    ) -> None:
+        super().__init__()
+        require_whole("probe every", every)
+        self.scorer, self.every, self.decision_steps = scorer, every, decision_steps
+        self.stop_at = stop_at
+        self.rows: list[dict[str, Any]] = []
+
+    def _on_training_start(self) -> None:
+        self._started, self._paused = time.monotonic(), 0.0
+        self._next = self.every
+
+    def _on_step(self) -> bool:
+        rl_steps = self.num_timesteps * self.decision_steps
+        if rl_steps < self._next:
+            return True
+        self._next += self.every
+        paused = time.monotonic()
+        row = self.scorer.row(self.model, rl_steps, paused - self._started - self._paused)
+        self.rows.append(row)
+        self._paused += time.monotonic() - paused
+        return self.stop_at is None or row["distance"] < self.stop_at
+
+
+@dataclass
 class Training:
     """One learner trained on one env: ``make_env()`` builds the env, ``agent`` the learner.
 
-    ``env_kind`` (``cpg`` or ``vanilla``) is only recorded in ``episodes.csv``.
+    ``env_kind`` (``cpg`` or ``vanilla``) is recorded in ``episodes.csv``. With
+    ``gait_env_kwargs`` (the CPG env's ``gym.make`` kwargs and body) the learned gait is read
+    off and scored at the end (``gait.json``, ``evaluation.csv``).
     """
 
     settings: TrainSettings
     agent: SACConfig
     make_env: Callable[[], gym.Env]
     env_kind: str
+    gait_env_kwargs: Mapping[str, Any] | None = None
 
     def run(self, run_dir: str | Path) -> Path:
         """Train and write ``model.zip``, ``episodes.csv`` and ``tensorboard/`` into ``run_dir``."""
@@ -112,13 +212,69 @@ class Training:
         partial = episodes.with_name(episodes.name + ".part")
         constants = {"agent": agent.name, "env": self.env_kind, "seed": settings.seed}
         model.learn(
-            settings.total_timesteps,
+            agent.learner_steps(settings.total_timesteps)
+            if self.gait_env_kwargs is not None
+            else settings.total_timesteps,
             callback=EpisodeCSV(partial, constants),
             log_interval=settings.log_interval,
             tb_log_name=agent.name,
             progress_bar=settings.progress_bar,
         )
         model.save(run_dir / "model.zip")
+        if self.gait_env_kwargs is not None:
+            self._score(model, run_dir)
         os.replace(partial, episodes)
         env.close()
         return run_dir
+
+    def _score(self, model: Any, run_dir: Path) -> None:
+        settings = self.settings
+        scorer = GaitScorer(
+            self.gait_env_kwargs,  # type: ignore[arg-type]
+            EvaluationProtocol(training_seeds=(settings.seed,)),
+            settings.evaluation_steps,
+            settings.gait_steps,
+        )
+        try:
+            row = scorer.row(model, settings.total_timesteps, float("nan"))
+        finally:
+            scorer.close()
+        with (run_dir / "evaluation.csv").open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=PROBE_COLUMNS)
+            writer.writeheader()
+            writer.writerow(row)
+        GaitRecord.create(
+            scorer.morphology,
+            [row[name] for name in PHASE_NAMES],
+            cpg=self.gait_env_kwargs.get("cpg"),  # type: ignore[union-attr]
+            name=f"learned_{self.agent.name}",
+            metrics={"distance": row["distance"], "distance_sd": row["distance_sd"]},
+        ).save(run_dir / "gait.json")
+
+
+def learning_curve(
+    agent: SACConfig,
+    env_kwargs: Mapping[str, Any],
+    seed: int,
+    rl_steps: int,
+    every: int,
+    episode_steps: int = 200,
+    evaluation_steps: int = 100,
+    stop_at: float | None = None,
+) -> list[dict[str, Any]]:
+    """Train ``agent`` from scratch on the CPG env of ``env_kwargs`` (with its body) for
+    ``rl_steps`` RL steps and score the learned gait every ``every`` RL steps.
+
+    Returns the :data:`PROBE_COLUMNS` rows, one per probe (``wall_time_s`` is training time
+    only); with ``stop_at``, training stops at the first probe whose mean distance reaches it.
+    """
+    env = Monitor(gym.make(CPG_ENV_ID, max_episode_steps=episode_steps, **env_kwargs))
+    model = agent.build(env, seed=seed)
+    scorer = GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=(seed,)), evaluation_steps)
+    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at)
+    try:
+        model.learn(agent.learner_steps(rl_steps), callback=probe)
+    finally:
+        scorer.close()
+        model.env.close()
+    return probe.rows

@@ -9,14 +9,35 @@ import gymnasium as gym
 from stable_baselines3 import SAC
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from cpgquad.agents.decisions import HeldDecisions, learner_steps
 from cpgquad.agents.dual_sac import DualSAC
+from cpgquad.agents.encoder import PLANAR_POSITION
+from cpgquad.agents.phases import PhaseActions, is_cpg_env
 from cpgquad.agents.policies import MorphologyPolicy
-from cpgquad.errors import ConfigError
+from cpgquad.agents.warmup import HeldWarmup
+from cpgquad.errors import ConfigError, require_whole
+
+
+class CPGSAC(HeldWarmup, SAC):
+    """SB3 SAC with the held random warm-up of :class:`~cpgquad.agents.warmup.HeldWarmup`."""
+
+    def __init__(self, *args: Any, warmup_hold: int = 1, **kwargs: Any) -> None:
+        self.warmup_hold = warmup_hold
+        super().__init__(*args, **kwargs)
 
 
 @dataclass
 class SACConfig:
-    """Plain SB3 SAC with the Fig. 4 policy (``agent=sac``, the single-network baseline)."""
+    """Plain SB3 SAC with the Fig. 4 policy (``agent=sac``, the single-network baseline).
+
+    The last five fields are the learner's set-up on the CPG env (``conf/agent/*.yaml`` give
+    the measured reasons; ``agent=sac_paper`` / ``dual_sac_paper`` switch them all off):
+    ``mask_position`` hides the unbounded x, y position from the networks, ``warmup_hold``
+    holds each random warm-up gait that many steps, ``phase_range`` and ``relative_phases``
+    are the action parametrisation of :mod:`cpgquad.agents.phases`, ``decision_steps`` the
+    held decisions of :mod:`cpgquad.agents.decisions`. The last three act on the CPG env only
+    (the vanilla env's actions are joint targets).
+    """
 
     name: str = "sac"
     learning_rate: float = 3e-4  # actor and critic (Table I)
@@ -32,6 +53,11 @@ class SACConfig:
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     xi_features: int | None = None  # width of the xi FC layer; null: half of e_t (40 : 20)
     device: str = "cpu"
+    mask_position: bool = False  # hide the base's x, y position from the networks
+    warmup_hold: int = 1  # steps each random warm-up action is held (1: SB3's i.i.d. draws)
+    phase_range: float = 1.0  # actor box half-width in multiples of pi, wrapped onto the circle
+    relative_phases: bool = False  # 3 actions: FR, HL, HR relative to FL
+    decision_steps: int = 1  # RL steps one learner action is held (semi-Markov step)
 
     def __post_init__(self) -> None:
         positive = (
@@ -62,6 +88,10 @@ class SACConfig:
             )
         if self.xi_features is not None and self.xi_features <= 0:
             raise ConfigError(f"agent.xi_features = {self.xi_features} must be > 0 or null")
+        require_whole("agent.warmup_hold", self.warmup_hold)
+        require_whole("agent.decision_steps", self.decision_steps)
+        if not self.phase_range >= 1.0:
+            raise ConfigError(f"agent.phase_range = {self.phase_range} must be >= 1 (times pi)")
         value = self.ent_coef.removeprefix("auto").removeprefix("_") or "1"
         try:
             valid = float(value) > 0
@@ -83,20 +113,39 @@ class SACConfig:
             "learning_starts": self.learning_starts,
             "batch_size": self.batch_size,
             "tau": self.tau,
-            "gamma": self.gamma,
+            "gamma": self.gamma**self.decision_steps,
             "train_freq": self.train_freq,
             "gradient_steps": self.gradient_steps,
             "target_update_interval": self.target_update_interval,
             "ent_coef": self.ent_coef,
             "policy_kwargs": {
                 "net_arch": list(self.net_arch),
-                "features_extractor_kwargs": {"xi_features": self.xi_features},
+                "features_extractor_kwargs": {
+                    "xi_features": self.xi_features,
+                    "masked": PLANAR_POSITION if self.mask_position else (),
+                },
             },
             "tensorboard_log": tensorboard_log,
             "verbose": verbose,
             "seed": seed,
             "device": self.device,
+            "warmup_hold": self.warmup_hold,
         }
+
+    def learner_env(self, env: gym.Env) -> gym.Env:
+        """``env`` as the learner sees it: on the CPG env, the action parametrisation and the
+        held decisions; any other env unchanged."""
+        if not is_cpg_env(env):
+            return env
+        if self.phase_range != 1.0 or self.relative_phases:
+            env = PhaseActions(env, self.phase_range, self.relative_phases)
+        if self.decision_steps > 1:
+            env = HeldDecisions(env, self.decision_steps, self.gamma)
+        return env
+
+    def learner_steps(self, rl_steps: int) -> int:
+        """Learner steps (``learn``'s ``total_timesteps``) that cover ``rl_steps`` RL steps."""
+        return learner_steps(rl_steps, self.decision_steps)
 
     def build(
         self,
@@ -105,8 +154,9 @@ class SACConfig:
         tensorboard_log: str | None = None,
         verbose: int = 0,
     ) -> OffPolicyAlgorithm:
-        """SB3 SAC with the Fig. 4 policy on ``env``."""
-        return SAC(MorphologyPolicy, env, **self.learner_kwargs(seed, tensorboard_log, verbose))
+        """SB3 SAC with the Fig. 4 policy on :meth:`learner_env` of ``env``."""
+        kwargs = self.learner_kwargs(seed, tensorboard_log, verbose)
+        return CPGSAC(MorphologyPolicy, self.learner_env(env), **kwargs)
 
 
 @dataclass
@@ -131,10 +181,10 @@ class DualSACConfig(SACConfig):
         tensorboard_log: str | None = None,
         verbose: int = 0,
     ) -> DualSAC:
-        """DualSAC with the Fig. 4 policy on ``env``."""
+        """DualSAC with the Fig. 4 policy on :meth:`learner_env` of ``env``."""
         return DualSAC(
             MorphologyPolicy,
-            env,
+            self.learner_env(env),
             pop_buffer_size=self.pop_buffer_size,
             ind_pop_fraction=self.ind_pop_fraction,
             **self.learner_kwargs(seed, tensorboard_log, verbose),

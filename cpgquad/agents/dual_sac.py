@@ -25,6 +25,7 @@ from stable_baselines3.sac.policies import Actor, SACPolicy
 from cpgquad.agents.buffers import load_filled, save_filled
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.agents.twin import TwinSAC, copy_first_half
+from cpgquad.agents.warmup import HeldWarmup
 from cpgquad.errors import ConfigError
 from cpgquad.morphology import Morphology
 
@@ -36,7 +37,7 @@ POP_BUFFER_FILE = "pop_replay_buffer.npz"
 IND_BUFFER_FILE = "ind_replay_buffer.npz"
 
 
-class DualSAC(OffPolicyAlgorithm):
+class DualSAC(HeldWarmup, OffPolicyAlgorithm):
     """Soft Actor-Critic with a population and an individual network (paper §IV-B, Alg. 1).
 
     Two SB3 ``SACPolicy`` objects of the same architecture: ``pop_policy`` (pi_pop, Q_pop and
@@ -60,6 +61,8 @@ class DualSAC(OffPolicyAlgorithm):
     :param pop_buffer_size: capacity of D_pop (``buffer_size`` is the capacity of D_ind)
     :param ind_pop_fraction: fraction of each individual batch drawn from D_pop instead of D_ind
         (0 = the paper; ksluck/Coadaptation uses 0.1)
+    :param warmup_hold: steps each random warm-up action is held (1 = SB3's fresh draw per
+        step; see :class:`~cpgquad.agents.warmup.HeldWarmup`)
     Other parameters are those of ``stable_baselines3.SAC`` (gSDE is not supported).
     """
 
@@ -81,6 +84,7 @@ class DualSAC(OffPolicyAlgorithm):
         buffer_size: int = 1_000_000,
         pop_buffer_size: int = 10_000_000,
         ind_pop_fraction: float = 0.0,
+        warmup_hold: int = 1,
         learning_starts: int = 100,
         batch_size: int = 256,
         tau: float = 0.005,
@@ -134,6 +138,7 @@ class DualSAC(OffPolicyAlgorithm):
             support_multi_env=True,
         )
         self.pop_buffer_size = pop_buffer_size
+        self.warmup_hold = warmup_hold
         self.ind_pop_fraction = ind_pop_fraction
         self.pop_replay_buffer: ReplayBuffer | None = None
         self.target_entropy = target_entropy

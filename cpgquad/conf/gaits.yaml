@@ -26,6 +26,7 @@ pso:
 policy:
   path: null         # model.zip (DualSAC or SAC trained on env=cpg) or gait.json
   network: individual  # DualSAC network: individual | population
+  gait_steps: 20     # RL steps whose circular mean of phases is the learned gait (as coopt's)
 contact_cycles: 4    # cycles of foot contacts written to contacts.csv per gait
 contact_warmup: 10   # cycles played before they are recorded
 record: false        # write <gait>.gif of each gait, rendered headless

@@ -17,6 +17,9 @@ verbose: 0
 log_interval: 4          # episodes between SB3 log dumps (TensorBoard, stdout if verbose)
 torch_threads: 1         # intra-op threads; 1 avoids thread contention on shared machines and
                          # in parallel multiruns (null: torch's default, one per core)
+evaluation_steps: 100    # env=cpg: RL steps of each of the 5 evaluation rollouts of the learned
+                         # gait (10 s at cpg=paper, as the gait tables; evaluation.csv)
+gait_steps: 20           # RL steps whose circular mean of phases is the learned gait (as coopt)
 
 hydra:
   run:

@@ -216,8 +216,9 @@ def make_training(cfg: DictConfig) -> Training:
     """The training run ``cfg`` (root ``train.yaml``) describes, checked."""
     agent: SACConfig = OmegaConf.to_object(cfg.agent)  # type: ignore[assignment]  # validates
     settings = settings_from_config(TrainSettings, cfg)
-    env_kwargs_from_config(cfg)  # checks the env groups now, not when training starts
-    return Training(settings, agent, lambda: make_env(cfg), cfg.env.kind)
+    _, env_kwargs, _ = env_kwargs_from_config(cfg)  # checks the env groups before training
+    gait_env = env_kwargs if cfg.env.kind == "cpg" else None
+    return Training(settings, agent, lambda: make_env(cfg), cfg.env.kind, gait_env)
 
 
 def make_gait_experiment(cfg: DictConfig) -> GaitExperiment:

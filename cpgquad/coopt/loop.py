@@ -33,8 +33,9 @@ from cpgquad.coopt.tracking import NullTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
+from cpgquad.gaits.learned import learned_gait, policy_phases
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
-from cpgquad.rollouts import CandidateEvaluator, Policy
+from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 from cpgquad.search import MorphologySearcher, derived_seed
 
 _LOGGER = logging.getLogger("cpgquad.coopt")
@@ -93,12 +94,15 @@ class CoOptimization:
         self.searcher = searcher
         self.searcher.bind(self.run_dir)
         evaluation = settings.evaluation
+        # candidates (and each iteration's row) get one rollout, at the first evaluation seed;
+        # the learner's envs are reset with the run seed, which the protocol refuses to reuse
+        self.protocol = EvaluationProtocol(training_seeds=(settings.seed,))
         self.evaluator = CandidateEvaluator(
             env_kwargs={k: v for k, v in self.env_kwargs.items() if k != "morphology"},
             horizon=evaluation.horizon,
             discount=evaluation.discount,
             workers=evaluation.workers,
-            seed=settings.seed,
+            seed=self.protocol.seeds[0],
         )
         self.folder = RunFolder(self.run_dir)
         self.total = len(self.initial) + settings.iterations
@@ -115,15 +119,6 @@ class CoOptimization:
         return self.agent_config.build(
             Monitor(env), seed=self.settings.seed, tensorboard_log=tensorboard
         )
-
-    def _policy(self, network: str, record: list | None = None) -> Policy:
-        def act(obs: np.ndarray) -> np.ndarray:
-            actions = self.agent.predict(obs, deterministic=True, network=network)[0]
-            if record is not None:
-                record.append(actions[0])
-            return actions
-
-        return act
 
     def _candidate_rows(self, iteration: int) -> list[dict]:
         return [
@@ -142,7 +137,7 @@ class CoOptimization:
     def _search(self, iteration: int) -> Morphology:
         """Lines 19-27: propose, evaluate with pi_pop, return the argmax."""
         self.searcher.begin(iteration, self.agent)
-        policy = self._policy("population")
+        policy = policy_phases(self.agent, "population")
         while candidates := self.searcher.ask():
             self.searcher.tell(candidates, self.evaluator.evaluate(policy, candidates))
         return self.searcher.best()
@@ -154,17 +149,17 @@ class CoOptimization:
         self.agent.start_morphology(xi)
         episodes = _EpisodeReturns()
         self.agent.learn(
-            settings.training.steps_per_morphology,
+            self.agent_config.learner_steps(settings.training.steps_per_morphology),
             callback=episodes,
             reset_num_timesteps=False,
             tb_log_name="dual_sac",
             progress_bar=settings.training.progress_bar,
         )
-        evaluation = self.evaluator.evaluate(self._policy("population"), [xi])[0]
-        actions: list[np.ndarray] = []
-        self.evaluator.evaluate(
-            self._policy("individual", actions), [xi], horizon=settings.evaluation.gait_steps
-        )
+        evaluation = self.evaluator.evaluate(policy_phases(self.agent, "population"), [xi])[0]
+        gait = learned_gait(
+            self.agent, self.evaluator, xi, self.protocol, "individual",
+            settings.evaluation.gait_steps,
+        )  # fmt: skip
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
         xi_new = self._search(iteration) if searching else xi
@@ -176,7 +171,7 @@ class CoOptimization:
             **evaluation.to_row(("fitness", "episode_return", "distance", "energy")),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
-            **dict(zip(PHASE_NAMES, (float(a) for a in actions[-1]), strict=True)),
+            **dict(zip(PHASE_NAMES, gait.tolist(), strict=True)),
             "candidates": len(candidates),
             "best_candidate_fitness": max((c["fitness"] for c in candidates), default=math.nan),
             "timesteps": self.agent.num_timesteps,

@@ -31,7 +31,8 @@ class TrainingConfig:
 
 @dataclass
 class EvaluationConfig:
-    """Fitness of a candidate: one deterministic pi_pop rollout (eq 30).
+    """Fitness of a candidate: one deterministic pi_pop rollout (eq 30), reset with the first
+    evaluation seed of :class:`~cpgquad.rollouts.EvaluationProtocol` (never a training seed).
 
     ``horizon``, ``discount`` and ``workers`` are checked by the
     :class:`~cpgquad.rollouts.CandidateEvaluator` they configure.
@@ -40,7 +41,7 @@ class EvaluationConfig:
     horizon: int = 1000  # RL steps per rollout (Table I's horizon)
     discount: float = 0.99  # gamma of eq 30; 1.0 for the plain return
     workers: int = 2  # processes stepping candidate envs (0: in this process)
-    gait_steps: int = 20  # RL steps of pi_ind whose mean action is the learned gait
+    gait_steps: int = 20  # RL steps of pi_ind whose circular mean is the learned gait
 
     def __post_init__(self) -> None:
         require_whole("evaluation.gait_steps", self.gait_steps)

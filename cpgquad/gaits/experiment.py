@@ -17,8 +17,9 @@ The Hydra run folder receives:
 - ``pso_trials.csv`` (mode=pso): every particle's rollout;
 - ``<gait>.gif`` (record=true): ``record_steps * N / record_every`` frames, rendered headless.
 
-In mode=policy a trained model's phases can change every step; its row reports the mean
-action of the rollout as its phases, and its contact trace and video play those mean phases.
+In mode=policy a trained model's phases can change every step; its row is the learned gait
+(:mod:`cpgquad.gaits.learned`: the circular mean of the policy's phases over
+``policy.gait_steps`` steps), rolled out like any other gait, as are its contact trace and video.
 """
 
 from __future__ import annotations
@@ -33,16 +34,16 @@ from typing import Any
 
 import gymnasium as gym
 import imageio.v2 as imageio
-import numpy as np
 
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
 from cpgquad.gaits.contacts import trace_gait
+from cpgquad.gaits.learned import learned_gait
 from cpgquad.gaits.record import GaitRecord
 from cpgquad.gaits.search import evaluate_gaits, pso_gait_search
 from cpgquad.morphology import LEG_NAMES, XI_COLUMNS, Morphology
-from cpgquad.rollouts import CandidateEvaluator, Evaluation
+from cpgquad.rollouts import CandidateEvaluator, Evaluation, EvaluationProtocol
 
 GAIT_COLUMNS = (
     "mode", "gait", *PHASE_NAMES, *XI_COLUMNS,
@@ -69,6 +70,7 @@ class PolicyConfig:
 
     path: str | None = None
     network: str = "individual"
+    gait_steps: int = 20  # RL steps of the policy whose circular mean is the learned gait
 
 
 @dataclass
@@ -99,6 +101,7 @@ class GaitsSettings:
             require_whole(key, getattr(self, key))
         for key in ("workers", "contact_warmup"):
             require_whole(key, getattr(self, key), 0)
+        require_whole("policy.gait_steps", self.policy.gait_steps)
         if self.mode == "policy":
             path = self.policy.path
             if path is None:
@@ -164,18 +167,13 @@ def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morpho
         record = GaitRecord.load(path)
         evaluation = evaluate_gaits(evaluator, body, [record.phases], settings.steps)[0]
         return [GaitResult(record.name, record.phases, evaluation, source=str(path))]
-    model, network = _load_model(path, settings.torch_threads), settings.policy.network
-    actions: list[np.ndarray] = []
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        kwargs = {"network": network} if hasattr(model, "pop_policy") else {}
-        action = model.predict(obs, deterministic=True, **kwargs)[0]
-        actions.append(action[0])
-        return action
-
-    evaluation = evaluator.evaluate(act, [body], horizon=settings.steps)[0]
-    phases = tuple(np.mean(actions[: evaluation.steps], axis=0).tolist())
-    return [GaitResult("learned", phases, evaluation, source=str(path))]
+    model = _load_model(path, settings.torch_threads)
+    protocol = EvaluationProtocol(training_seeds=() if model.seed is None else (model.seed,))
+    gait = learned_gait(
+        model, evaluator, body, protocol, settings.policy.network, settings.policy.gait_steps
+    )
+    evaluation = evaluate_gaits(evaluator, body, [gait], settings.steps)[0]
+    return [GaitResult("learned", tuple(gait.tolist()), evaluation, source=str(path))]
 
 
 def _load_model(path: Path, threads: int):
@@ -194,7 +192,7 @@ def _load_model(path: Path, threads: int):
     cls = DualSAC if "pop_policy.pth" in names else SAC
     th.set_num_threads(threads)
     model = cls.load(path, device="cpu")
-    if model.action_space.shape != (4,) or model.observation_space.shape != (46,):
+    if model.action_space.shape not in ((4,), (3,)) or model.observation_space.shape != (46,):
         raise ConfigError(f"policy.path = {str(path)!r} was not trained on env=cpg")
     return model
 

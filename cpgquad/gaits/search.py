@@ -11,7 +11,7 @@ gait found is never worse than the best of those starting gaits under the same r
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,15 +23,19 @@ from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.morphology import Morphology
 from cpgquad.optim import PSOSampler
 from cpgquad.rollouts import CandidateEvaluator, Evaluation
+from cpgquad.rollouts.protocol import EvaluationProtocol, SeedSummary
 
 
 class ConstantPhases:
-    """A batch "policy" that sends candidate i the same 4 phases every step."""
+    """A batch "policy" that sends candidate i the same 4 phases every step (one phase
+    vector: the same to every candidate)."""
 
     def __init__(self, phases: np.ndarray) -> None:
         self.phases = np.asarray(phases, dtype=np.float32).reshape(-1, 4)
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
+        if len(self.phases) == 1:
+            return np.repeat(self.phases, len(observations), axis=0)
         return self.phases
 
 
@@ -46,6 +50,17 @@ def evaluate_gaits(
     return evaluator.evaluate(ConstantPhases(batch), [morphology] * len(batch), horizon=steps)
 
 
+def score_gait(
+    evaluator: CandidateEvaluator,
+    morphology: Morphology,
+    phases: Sequence[float] | np.ndarray,
+    protocol: EvaluationProtocol,
+    steps: int,
+) -> SeedSummary:
+    """A constant gait on ``morphology`` under the evaluation protocol: one rollout per seed."""
+    return protocol.evaluate(evaluator, ConstantPhases(np.asarray(phases)), morphology, steps)
+
+
 @dataclass(frozen=True)
 class PSOTrial:
     """One particle's rollout: where it was and what it did."""
@@ -54,6 +69,10 @@ class PSOTrial:
     particle: int
     phases: tuple[float, float, float, float]
     evaluation: Evaluation
+
+
+def _best(trials: Sequence[PSOTrial]) -> PSOTrial:
+    return max(trials, key=lambda t: t.evaluation.distance)
 
 
 @dataclass(frozen=True)
@@ -73,11 +92,14 @@ def pso_gait_search(
     iterations: int = 100,
     seed: int = 0,
     initial: Mapping[str, Sequence[float]] | None = None,
+    after_generation: Callable[[PSOTrial], bool] | None = None,
 ) -> PSOGaitResult:
     """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
 
     ``iterations`` generations of ``particles`` rollouts each, one generation in parallel at a
     time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
+    ``after_generation`` gets the best trial so far after each generation; returning False
+    stops the search there.
     """
     for key, value in (("particles", particles), ("iterations", iterations), ("steps", steps)):
         require_whole(f"pso.{key}", value)
@@ -104,5 +126,7 @@ def pso_gait_search(
             trials.append(
                 PSOTrial(generation, particle, tuple(phases[particle].tolist()), evaluation)
             )
-    best = max(trials, key=lambda t: t.evaluation.distance)
+        if after_generation is not None and not after_generation(_best(trials)):
+            break
+    best = _best(trials)
     return PSOGaitResult(best.phases, best.evaluation, tuple(trials))

@@ -2,9 +2,26 @@
 
 Used by the co-optimisation (fitness of eq 30), the morphology searchers' candidates and the
 gait experiments; knows the env, not the learner (a policy is any batch function obs -> action).
+:mod:`cpgquad.rollouts.protocol` is the evaluation protocol every reported number follows.
 """
 
 from cpgquad.rollouts.evaluation import Evaluation
 from cpgquad.rollouts.evaluator import CandidateEvaluator, Policy
+from cpgquad.rollouts.protocol import (
+    MIN_REPORT_SEEDS,
+    EvaluationProtocol,
+    SeedSummary,
+    evaluation_seeds,
+    summarise,
+)
 
-__all__ = ["CandidateEvaluator", "Evaluation", "Policy"]
+__all__ = [
+    "MIN_REPORT_SEEDS",
+    "CandidateEvaluator",
+    "Evaluation",
+    "EvaluationProtocol",
+    "Policy",
+    "SeedSummary",
+    "evaluation_seeds",
+    "summarise",
+]

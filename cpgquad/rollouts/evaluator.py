@@ -131,18 +131,31 @@ class CandidateEvaluator:
             raise RuntimeError(f"a candidate-evaluation worker died during {command!r}") from err
 
     def evaluate(
-        self, policy: Policy, morphologies: Sequence[Morphology], horizon: int | None = None
+        self,
+        policy: Policy,
+        morphologies: Sequence[Morphology],
+        horizon: int | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> list[Evaluation]:
-        """One deterministic rollout per morphology (``horizon`` RL steps unless given)."""
+        """One deterministic rollout per morphology (``horizon`` RL steps unless given).
+
+        Candidate i's env is reset with ``seeds[i]`` (default: :attr:`seed` for every one), so
+        one call can run the same body under several rollout seeds side by side.
+        """
         if not morphologies:
             return []
+        seeds = [self.seed] * len(morphologies) if seeds is None else [int(s) for s in seeds]
+        if len(seeds) != len(morphologies):
+            raise ConfigError(f"{len(seeds)} rollout seeds for {len(morphologies)} candidates")
         self._start()
         count = len(morphologies)
         parts = 1 if self._local is not None else min(self.workers, count)
         splits = np.array_split(np.arange(count), parts)
         xis = [m.to_array() for m in morphologies]
         obs = np.concatenate(
-            self._call("reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits])
+            self._call(
+                "reset", [([xis[i] for i in idx], [seeds[i] for i in idx]) for idx in splits]
+            )
         )
         running = np.ones(count, dtype=bool)
         fitness, total, energy = np.zeros(count), np.zeros(count), np.zeros(count)

@@ -15,7 +15,21 @@ gamma: 0.99
 train_freq: 1             # policy update every env step
 gradient_steps: 1
 target_update_interval: 1
-ent_coef: auto            # learned per network; "auto_<init>" or a fixed value also allowed
 net_arch: [256, 256]      # ReLU MLP of actor and critic (Fig. 4)
 xi_features: null         # xi FC width; null: half of e_t, so e_t : xi = 2 : 1
 device: cpu
+
+# The learner's set-up on the CPG env (agent=dual_sac_paper / sac_paper switch it off).
+# Measured on the nominal body (old physics, 100-step distance over 5 evaluation seeds):
+# with the paper's set-up the learned phases stay at the initial mean [0, 0, 0, 0].
+ent_coef: "0.01"          # fixed, ksluck/Coadaptation's value; SB3's learned coefficient
+                          # (init 1.0) was still 0.24-0.30 after 5k steps, keeping the policy
+                          # wide and the critic flat across gaits
+mask_position: true       # x, y grow with the distance walked: values training never saw
+warmup_hold: 10           # each random warm-up gait held 10 RL steps: the reward settles 2-5
+                          # steps after a gait change, so i.i.d. draws fill the buffer with
+                          # transients only
+phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle: trot and pace
+                          # need +-pi, the edge of the paper's box where tanh saturates
+relative_phases: false    # 4 absolute phases (3 relative to FL is the option measured beside)
+decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k)
