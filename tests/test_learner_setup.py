@@ -8,6 +8,7 @@ the very models the co-optimisation, ``cpgquad-gaits`` and ``cpgquad-train`` wro
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 
@@ -70,6 +71,12 @@ def test_built_learner_has_the_set_up_its_yaml_says(name: str) -> None:
     else:
         assert float(model.ent_coef_tensor) == pytest.approx(float(raw["ent_coef"]))
         assert model.ent_coef_optimizer is None
+
+
+@pytest.mark.parametrize(("name", "cls"), [("dual_sac", DualSACConfig), ("sac", SACConfig)])
+def test_plain_python_defaults_are_the_yaml_defaults(name: str, cls: type) -> None:
+    raw = {k: v for k, v in yaml_of(name).items() if k != "defaults"}
+    assert raw == dataclasses.asdict(cls())
 
 
 def test_paper_agents_differ_from_the_defaults_only_in_the_set_up() -> None:

@@ -30,7 +30,9 @@ class CPGSAC(HeldWarmup, SAC):
 class SACConfig:
     """Plain SB3 SAC with the Fig. 4 policy (``agent=sac``, the single-network baseline).
 
-    The last five fields are the learner's set-up on the CPG env (``conf/agent/*.yaml`` give
+    The defaults are ``agent=sac``'s (``agent=dual_sac``'s for :class:`DualSACConfig`); the
+    other fields keep Table I's values. The entropy coefficient and the last five fields are
+    the learner's set-up on the CPG env (``conf/agent/*.yaml`` give
     the measured reasons; ``agent=sac_paper`` / ``dual_sac_paper`` switch them all off):
     ``mask_position`` hides the unbounded x, y position from the networks, ``warmup_hold``
     holds each random warm-up gait that many steps, ``phase_range`` and ``relative_phases``
@@ -49,13 +51,13 @@ class SACConfig:
     train_freq: int = 1  # env steps between updates
     gradient_steps: int = 1  # per update
     target_update_interval: int = 1
-    ent_coef: str = "auto"  # "auto", "auto_<initial value>" or a fixed value such as "0.1"
+    ent_coef: str = "0.01"  # "auto", "auto_<initial value>" or a fixed value such as "0.1"
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     xi_features: int | None = None  # width of the xi FC layer; null: half of e_t (40 : 20)
     device: str = "cpu"
-    mask_position: bool = False  # hide the base's x, y position from the networks
-    warmup_hold: int = 1  # steps each random warm-up action is held (1: SB3's i.i.d. draws)
-    phase_range: float = 1.0  # actor box half-width in multiples of pi, wrapped onto the circle
+    mask_position: bool = True  # hide the base's x, y position from the networks
+    warmup_hold: int = 10  # steps each random warm-up action is held (1: SB3's i.i.d. draws)
+    phase_range: float = 1.5  # actor box half-width in multiples of pi, wrapped onto the circle
     relative_phases: bool = False  # 3 actions: FR, HL, HR relative to FL
     decision_steps: int = 1  # RL steps one learner action is held (semi-Markov step)
 
