@@ -1,0 +1,164 @@
+"""Learning curves of the CPG learner: RL steps -> distance of the learned gait, mean +- sd.
+
+``run`` trains each (agent, body, seed) from scratch on the CPG env and scores the learned
+gait (:mod:`cpgquad.gaits.learned`) every ``--every`` RL steps under the evaluation protocol
+(mean over 5 rollout seeds training never used); rows are appended to ``--out`` as each
+job finishes. ``plot`` draws mean +- sd over the training seeds per agent and body, with the
+best classical gait of each body (scored the same way) as a dashed line.
+
+    python samples/learning_curves/learning_curves.py run --agents dual_sac dual_sac_paper \
+        --bodies nominal front_longer small_thick --seeds 0 1 2 --steps 3000 --every 500
+    python samples/learning_curves/learning_curves.py plot --out curves.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import multiprocessing as mp
+import time
+from pathlib import Path
+
+HERE = Path(__file__).parent
+BODIES = {
+    "nominal": [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+    "front_longer": [1.0, 1.0, 1.1, 1.0, 0.9, 1.0],
+    "small_thick": [0.9, 0.9, 1.0, 1.1, 1.0, 1.1],
+    "hind_longer": [1.0, 1.0, 0.9, 1.0, 1.1, 1.0],
+    "large_thin": [1.1, 1.1, 1.0, 0.9, 1.0, 0.9],
+}
+"""The co-optimisation's five hand-set bodies (``coopt.yaml``), by name."""
+KEYS = ("agent", "body", "seed", "cpg")
+
+
+def _setup(agent: str, cpg: str, body: str):
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    from cpgquad.config import env_kwargs_from_config, register_all
+    from cpgquad.morphology import MORPHOLOGY_FIELDS
+
+    register_all()
+    factors = [f"morphology.{n}={v}" for n, v in zip(MORPHOLOGY_FIELDS, BODIES[body], strict=True)]
+    with initialize_config_module("cpgquad.conf", version_base="1.3"):
+        cfg = compose("train", overrides=[f"agent={agent}", f"cpg={cpg}", *factors])
+    return OmegaConf.to_object(cfg.agent), env_kwargs_from_config(cfg)[1]
+
+
+def _job(args: tuple) -> list[dict]:
+    import torch as th
+
+    from cpgquad.training import learning_curve
+
+    agent_name, body, seed, cpg, steps, every, episode_steps = args
+    th.set_num_threads(1)
+    agent, env_kwargs = _setup(agent_name, cpg, body)
+    rows = learning_curve(agent, env_kwargs, seed, steps, every, episode_steps)
+    keys = dict(zip(KEYS, (agent_name, body, seed, cpg), strict=True))
+    return [{**keys, **row} for row in rows]
+
+
+def _classical_rows(bodies: list[str], cpg: str) -> list[dict]:
+    from cpgquad.gaits import CLASSICAL_GAITS
+    from cpgquad.gaits.search import score_gait
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
+
+    rows = []
+    for body in bodies:
+        _, env_kwargs = _setup("dual_sac", cpg, body)
+        kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+        with CandidateEvaluator(kwargs, 100, 1.0) as evaluator:
+            for name, phases in CLASSICAL_GAITS.items():
+                s = score_gait(
+                    evaluator, env_kwargs["morphology"], phases, EvaluationProtocol(), 100
+                )
+                rows.append({"agent": name, "body": body, "seed": "", "cpg": cpg, "rl_steps": 0,
+                             **s.to_row()})  # fmt: skip
+    return rows
+
+
+def run(args: argparse.Namespace) -> None:
+    from cpgquad.training import PROBE_COLUMNS
+
+    out = Path(args.out)
+    columns = [*KEYS, *PROBE_COLUMNS]
+    new = not out.exists()
+    with out.open("a", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        if args.classical:
+            writer.writerows(_classical_rows(args.bodies, args.cpg))
+            handle.flush()
+        jobs = [
+            (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps)
+            for seed, body, agent in itertools.product(args.seeds, args.bodies, args.agents)
+        ]
+        started = time.monotonic()
+        with mp.get_context("spawn").Pool(args.jobs) as pool:
+            for rows in pool.imap_unordered(_job, jobs):
+                writer.writerows(rows)
+                handle.flush()
+                last = rows[-1]
+                print(f"{time.monotonic() - started:7.0f} s  {last['agent']} {last['body']} "
+                      f"seed {last['seed']}: {last['distance']:.3f} m", flush=True)  # fmt: skip
+
+
+def plot(args: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    table = pd.read_csv(args.out)
+    classical = table[table["agent"].isin(["walk", "trot", "pace"])]
+    learned = table[~table.index.isin(classical.index)]
+    bodies = list(dict.fromkeys(learned["body"]))
+    figure, axes = plt.subplots(1, len(bodies), figsize=(4.5 * len(bodies), 3.6), sharey=True)
+    for ax, body in zip(list(axes) if len(bodies) > 1 else [axes], bodies, strict=True):
+        for agent, rows in learned[learned["body"] == body].groupby("agent"):
+            curve = rows.groupby("rl_steps")["distance"].agg(["mean", "std", "count"])
+            ax.plot(
+                curve.index, curve["mean"], marker="o", label=f"{agent} (n={curve['count'].max()})"
+            )
+            ax.fill_between(curve.index, curve["mean"] - curve["std"].fillna(0),
+                            curve["mean"] + curve["std"].fillna(0), alpha=0.2)  # fmt: skip
+        gaits = classical[classical["body"] == body]
+        if len(gaits):
+            best = gaits.loc[gaits["distance"].idxmax()]
+            ax.axhline(best["distance"], ls="--", c="k", label=f"best classical ({best['agent']})")
+        ax.set(title=body, xlabel="RL steps (CPG cycles)")
+        ax.grid(alpha=0.3)
+    (axes[0] if len(bodies) > 1 else axes).set_ylabel("distance in 100 RL steps (m)")
+    (axes[0] if len(bodies) > 1 else axes).legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(args.figure, dpi=120)
+    print(f"wrote {args.figure}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    runner = sub.add_parser("run")
+    runner.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
+    runner.add_argument("--bodies", nargs="+", default=["nominal", "front_longer", "small_thick"],
+                        choices=sorted(BODIES))  # fmt: skip
+    runner.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    runner.add_argument("--cpg", default="mg90s")
+    runner.add_argument("--steps", type=int, default=3000)
+    runner.add_argument("--every", type=int, default=500)
+    runner.add_argument("--episode-steps", type=int, default=200)
+    runner.add_argument("--jobs", type=int, default=2)
+    runner.add_argument("--classical", action="store_true", help="also score walk/trot/pace")
+    runner.add_argument("--out", default=str(HERE / "curves.csv"))
+    plotter = sub.add_parser("plot")
+    plotter.add_argument("--out", default=str(HERE / "curves.csv"))
+    plotter.add_argument("--figure", default=str(HERE / "curves.png"))
+    args = parser.parse_args()
+    run(args) if args.command == "run" else plot(args)
+
+
+if __name__ == "__main__":
+    main()
