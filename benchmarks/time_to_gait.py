@@ -7,7 +7,8 @@ would start at the target; one core like DualSAC unless ``--workers``) has its b
 gait so far scored after every generation. Both are scored under the evaluation protocol
 (mean distance over 5 rollout seeds that neither training nor the search used), and so is
 the target, the best of walk, trot and pace; scoring pauses the clock. A method that does not
-reach the target within its budget reports its whole budget's time, marked ``not reached``.
+reach the target within its budget reports its whole budget's time, marked ``not reached``,
+and the ratio becomes a bound (``>=`` if DualSAC did not reach it).
 
     python benchmarks/time_to_gait.py [--cpg mg90s] [--budget 20000] [--every 1000]
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import optuna
 import torch as th
 from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
@@ -51,6 +53,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     th.set_num_threads(1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
 
     agent, env_kwargs = _setup(args.agent, args.cpg)
     body = env_kwargs["morphology"]
@@ -102,7 +105,12 @@ def main() -> None:
         f"{search['generations']} generations, {pso_time:.1f} s"
         + ("" if pso_reached else " (not reached)")
     )
-    print(f"time to gait, DualSAC / PSO: {learner['wall_time_s'] / pso_time:.3f}")
+    ratio = learner["wall_time_s"] / pso_time
+    # a method that did not reach the target would have needed longer than its time
+    bound = {(True, True): "", (False, True): ">= ", (True, False): "<= "}.get(
+        (learner_reached, pso_reached), "unknown, neither reached it; budgets' ratio "
+    )
+    print(f"time to gait, DualSAC / PSO: {bound}{ratio:.3f}")
 
 
 if __name__ == "__main__":
