@@ -212,7 +212,8 @@ def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> N
         coopt_cfg = compose(
             "coopt",
             overrides=["experiment=smoke", "iterations=1", "initial_morphologies=[[1,1,1,1,1,1]]",
-                       "evaluation.gait_steps=3", "training.steps_per_morphology=8", *tiny],
+                       "evaluation.gait_steps=3", "training.steps_per_morphology=8",
+                       "training.initial_steps_per_morphology=12", *tiny],
         )  # fmt: skip
         train_cfg = compose(
             "train",
@@ -222,6 +223,7 @@ def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> N
         )  # fmt: skip
     run = make_coopt(coopt_cfg, tmp_path / "coopt")
     rows = run.run()
+    assert [row["timesteps"] for row in rows] == [12, 12 + 8]  # hand-set body, then searched
     env_kwargs = {**run.env_kwargs}
     searched = Morphology.from_array([rows[-1][c] for c in XI_COLUMNS])  # the last body trained
     coopt_model = run.folder.checkpoint_dir(len(rows) - 1) / "model.zip"

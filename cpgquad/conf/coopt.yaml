@@ -25,13 +25,14 @@ initial_morphologies:       # the paper's five hand-set bodies that initialise t
   - [1.1, 1.1, 1.0, 0.9, 1.0, 0.9]   # large body, thin legs
 training:
   steps_per_morphology: 1000  # RL steps on each body: one Table-I episode (our reading of Alg. 1)
+  initial_steps_per_morphology: null  # RL steps on each hand-set body; null: steps_per_morphology
   episode_steps: 1000         # horizon (Table I)
   progress_bar: false
 evaluation:
   horizon: 1000               # RL steps of a candidate's pi_pop rollout (Table I's horizon)
   discount: 0.99              # gamma of eq 30
   workers: 2                  # processes stepping candidates (0: in the main process)
-  gait_steps: 20              # RL steps of pi_ind before its action is read as the learned gait
+  gait_steps: 20              # RL steps of pi_ind whose circular mean of phases is the learned gait
 torch_threads: 1
 resume: null                # a run folder to continue
 

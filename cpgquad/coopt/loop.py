@@ -149,7 +149,9 @@ class CoOptimization:
         self.agent.start_morphology(xi)
         episodes = _EpisodeReturns()
         self.agent.learn(
-            self.agent_config.learner_steps(settings.training.steps_per_morphology),
+            self.agent_config.learner_steps(
+                settings.training.steps(initial=iteration < len(self.initial))
+            ),
             callback=episodes,
             reset_num_timesteps=False,
             tb_log_name="dual_sac",

@@ -21,11 +21,23 @@ class TrainingConfig:
     """Lower level: how long DualSAC trains on each morphology."""
 
     steps_per_morphology: int = 1000  # RL steps (CPG cycles) collected on each xi
+    initial_steps_per_morphology: int | None = None  # on each hand-set xi; null: the same
     episode_steps: int = 1000  # horizon of a training episode (Table I)
     progress_bar: bool = False
 
     def __post_init__(self) -> None:
         require_whole("training.steps_per_morphology", self.steps_per_morphology)
+        require_whole(
+            "training.initial_steps_per_morphology",
+            self.initial_steps_per_morphology,
+            allow_none=True,
+        )
+
+    def steps(self, initial: bool) -> int:
+        """RL steps on a hand-set body (``initial``) or on a searched one."""
+        if initial and self.initial_steps_per_morphology is not None:
+            return self.initial_steps_per_morphology
+        return self.steps_per_morphology
         require_whole("training.episode_steps", self.episode_steps)
 
 

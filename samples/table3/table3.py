@@ -1,0 +1,143 @@
+"""Table III on one body: learned gait vs PSO vs walk/trot/pace, mean +- sd, Welch t-tests.
+
+``pso`` runs the PSO gait search (``--particles`` x ``--iterations``, swarm seeded with the
+classical gaits as in ``cpgquad-gaits mode=pso``) once per ``--seeds`` and scores each best
+gait under the evaluation protocol (5 rollout seeds the search never used); rows go to
+``--out``. ``table`` joins those rows with a learning-curve CSV (``learning_curves.py``: the
+learned gaits at their last probe, one row per training seed, and the classical gaits scored
+the same way) and prints the table with Welch's t-test of each row against the learned gait.
+
+Samples: learned and PSO, one value per training / search seed (each the mean over the 5
+evaluation rollouts); a classical gait has no training, so its sample is its 5 rollouts.
+
+    python samples/table3/table3.py pso --body nominal --seeds 0 1 2 --particles 10 --iterations 5
+    python samples/table3/table3.py table --body nominal --curves samples/learning_curves/curves.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE.parent / "learning_curves"))
+
+from learning_curves import _setup  # noqa: E402  (the same body and env set-up)
+
+
+def pso(args: argparse.Namespace) -> None:
+    import optuna
+
+    from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES
+    from cpgquad.gaits.search import pso_gait_search, score_gait
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
+    body = env_kwargs["morphology"]
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    out = Path(args.out)
+    new = not out.exists()
+    with out.open("a", newline="") as handle:
+        columns = [
+            "method", "body", "seed", "cpg", "particles", "iterations", "wall_time_s",
+            *PHASE_NAMES, "search_distance", "distance", "distance_sd", "seeds", "fell",
+        ]  # fmt: skip
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        for seed in args.seeds:
+            protocol = EvaluationProtocol(training_seeds=(seed,))  # the search's rollout seed
+            with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
+                started = time.monotonic()
+                result = pso_gait_search(
+                    evaluator, body, args.steps, args.particles, args.iterations, seed,
+                    CLASSICAL_GAITS,
+                )  # fmt: skip
+                wall = time.monotonic() - started
+                summary = score_gait(evaluator, body, result.phases, protocol, args.steps)
+            writer.writerow({
+                "method": "pso", "body": args.body, "seed": seed, "cpg": args.cpg,
+                "particles": args.particles, "iterations": args.iterations, "wall_time_s": wall,
+                **dict(zip(PHASE_NAMES, result.phases, strict=True)),
+                "search_distance": result.evaluation.distance, **summary.to_row(("distance",)),
+            })  # fmt: skip
+            handle.flush()
+            found = result.evaluation.distance
+            print(f"pso seed {seed}: {summary.mean():.3f} +- {summary.sd():.3f} m "
+                  f"(search: {found:.3f} m), {wall:.0f} s", flush=True)  # fmt: skip
+
+
+def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
+    """{method: (mean, sd, n)} of the body."""
+    import pandas as pd
+
+    curves = pd.read_csv(args.curves)
+    curves = curves[curves["body"] == args.body]
+    stats: dict[str, tuple[float, float, int]] = {}
+    for agent in args.agents:
+        runs = curves[curves["agent"] == agent]
+        if runs.empty:
+            continue
+        last = runs[runs["rl_steps"] == runs["rl_steps"].max()]["distance"]
+        label = f"learned ({agent}, {int(runs['rl_steps'].max())} RL steps)"
+        stats[label] = (last.mean(), last.std(ddof=1), len(last))
+    if Path(args.pso).is_file():
+        pso_rows = pd.read_csv(args.pso)
+        pso_rows = pso_rows[pso_rows["body"] == args.body]
+        if len(pso_rows):
+            first = pso_rows.iloc[0]
+            label = f"PSO ({first['particles']} x {first['iterations']})"
+            stats[label] = (pso_rows["distance"].mean(), pso_rows["distance"].std(ddof=1),
+                            len(pso_rows))  # fmt: skip
+    for gait in ("walk", "trot", "pace"):
+        row = curves[curves["agent"] == gait]
+        if len(row):
+            r = row.iloc[0]
+            stats[gait] = (r["distance"], r["distance_sd"], int(r["seeds"]))
+    return stats
+
+
+def table(args: argparse.Namespace) -> None:
+    from scipy.stats import ttest_ind_from_stats
+
+    stats = _samples(args)
+    reference = next(iter(stats))
+    m0, s0, n0 = stats[reference]
+    print(f"Table III, body {args.body}: distance in 100 RL steps (m); Welch t-test vs {reference}")
+    print("| gait | mean | sd | n | p (Welch, vs learned) |")
+    print("| --- | --- | --- | --- | --- |")
+    for label, (m, s, n) in stats.items():
+        p = math.nan
+        if label != reference and n > 1 and n0 > 1:
+            p = ttest_ind_from_stats(m0, s0, n0, m, s, n, equal_var=False).pvalue
+        print(f"| {label} | {m:.3f} | {s:.3f} | {n} | {'' if math.isnan(p) else f'{p:.3g}'} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    runner = sub.add_parser("pso")
+    runner.add_argument("--body", default="nominal")
+    runner.add_argument("--cpg", default="mg90s")
+    runner.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    runner.add_argument("--particles", type=int, default=30)
+    runner.add_argument("--iterations", type=int, default=100)
+    runner.add_argument("--steps", type=int, default=100)
+    runner.add_argument("--workers", type=int, default=0)
+    runner.add_argument("--out", default=str(HERE / "pso.csv"))
+    tabler = sub.add_parser("table")
+    tabler.add_argument("--body", default="nominal")
+    tabler.add_argument("--curves", default=str(HERE.parent / "learning_curves" / "curves.csv"))
+    tabler.add_argument("--pso", default=str(HERE / "pso.csv"))
+    tabler.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
+    args = parser.parse_args()
+    pso(args) if args.command == "pso" else table(args)
+
+
+if __name__ == "__main__":
+    main()
