@@ -149,7 +149,8 @@ class LearnedGaitProbe(BaseCallback):
     """Every ``every`` RL steps of training, score the learned gait (a learning curve).
 
     ``rows`` collects :data:`PROBE_COLUMNS` rows; wall time counts training only (probing
-    pauses the clock). With ``stop_at``, training stops once the mean distance reaches it.
+    pauses the clock). With ``stop_at``, training stops once the mean distance reaches it;
+    ``on_row`` receives each row as soon as it is measured (e.g. to append it to a file).
     """
 
     def __init__(
@@ -158,11 +159,12 @@ class LearnedGaitProbe(BaseCallback):
         every: int,
         decision_steps: int = 1,
         stop_at: float | None = None,
+        on_row: Callable[[dict[str, Any]], None] | None = None,
     ) -> None:
         super().__init__()
         require_whole("probe every", every)
         self.scorer, self.every, self.decision_steps = scorer, every, decision_steps
-        self.stop_at = stop_at
+        self.stop_at, self.on_row = stop_at, on_row
         self.rows: list[dict[str, Any]] = []
 
     def _on_training_start(self) -> None:
@@ -177,6 +179,8 @@ class LearnedGaitProbe(BaseCallback):
         paused = time.monotonic()
         row = self.scorer.row(self.model, rl_steps, paused - self._started - self._paused)
         self.rows.append(row)
+        if self.on_row is not None:
+            self.on_row(row)
         self._paused += time.monotonic() - paused
         return self.stop_at is None or row["distance"] < self.stop_at
 
@@ -261,17 +265,19 @@ def learning_curve(
     episode_steps: int = 200,
     evaluation_steps: int = 100,
     stop_at: float | None = None,
+    on_row: Callable[[dict[str, Any]], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Train ``agent`` from scratch on the CPG env of ``env_kwargs`` (with its body) for
     ``rl_steps`` RL steps and score the learned gait every ``every`` RL steps.
 
     Returns the :data:`PROBE_COLUMNS` rows, one per probe (``wall_time_s`` is training time
-    only); with ``stop_at``, training stops at the first probe whose mean distance reaches it.
+    only); with ``stop_at``, training stops at the first probe whose mean distance reaches it;
+    ``on_row`` gets each row as it is measured.
     """
     env = Monitor(gym.make(CPG_ENV_ID, max_episode_steps=episode_steps, **env_kwargs))
     model = agent.build(env, seed=seed)
     scorer = GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=(seed,)), evaluation_steps)
-    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at)
+    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at, on_row)
     try:
         model.learn(agent.learner_steps(rl_steps), callback=probe)
     finally:

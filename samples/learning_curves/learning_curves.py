@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fcntl
 import itertools
 import multiprocessing as mp
 import time
@@ -46,16 +47,30 @@ def _setup(agent: str, cpg: str, body: str):
     return OmegaConf.to_object(cfg.agent), env_kwargs_from_config(cfg)[1]
 
 
+def _append(path: Path, row: dict) -> None:
+    from cpgquad.training import PROBE_COLUMNS
+
+    with path.open("a", newline="") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)  # the jobs of the pool append to one file
+        writer = csv.DictWriter(handle, fieldnames=[*KEYS, *PROBE_COLUMNS], extrasaction="ignore")
+        if handle.tell() == 0:
+            writer.writeheader()
+        writer.writerow(row)
+
+
 def _job(args: tuple) -> list[dict]:
     import torch as th
 
     from cpgquad.training import learning_curve
 
-    agent_name, body, seed, cpg, steps, every, episode_steps = args
+    agent_name, body, seed, cpg, steps, every, episode_steps, out = args
     th.set_num_threads(1)
     agent, env_kwargs = _setup(agent_name, cpg, body)
-    rows = learning_curve(agent, env_kwargs, seed, steps, every, episode_steps)
     keys = dict(zip(KEYS, (agent_name, body, seed, cpg), strict=True))
+    rows = learning_curve(
+        agent, env_kwargs, seed, steps, every, episode_steps,
+        on_row=lambda row: _append(Path(out), {**keys, **row}),
+    )  # fmt: skip
     return [{**keys, **row} for row in rows]
 
 
@@ -79,30 +94,22 @@ def _classical_rows(bodies: list[str], cpg: str) -> list[dict]:
 
 
 def run(args: argparse.Namespace) -> None:
-    from cpgquad.training import PROBE_COLUMNS
-
+    """Every (agent, body, seed) job appends its rows to ``--out`` as it measures them (file
+    locked per row), so a run stopped early keeps every probe done."""
     out = Path(args.out)
-    columns = [*KEYS, *PROBE_COLUMNS]
-    new = not out.exists()
-    with out.open("a", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
-        if new:
-            writer.writeheader()
-        if args.classical:
-            writer.writerows(_classical_rows(args.bodies, args.cpg))
-            handle.flush()
-        jobs = [
-            (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps)
-            for seed, body, agent in itertools.product(args.seeds, args.bodies, args.agents)
-        ]
-        started = time.monotonic()
-        with mp.get_context("spawn").Pool(args.jobs) as pool:
-            for rows in pool.imap_unordered(_job, jobs):
-                writer.writerows(rows)
-                handle.flush()
-                last = rows[-1]
-                print(f"{time.monotonic() - started:7.0f} s  {last['agent']} {last['body']} "
-                      f"seed {last['seed']}: {last['distance']:.3f} m", flush=True)  # fmt: skip
+    if args.classical:
+        for row in _classical_rows(args.bodies, args.cpg):
+            _append(out, row)
+    jobs = [
+        (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps, str(out))
+        for seed, body, agent in itertools.product(args.seeds, args.bodies, args.agents)
+    ]
+    started = time.monotonic()
+    with mp.get_context("spawn").Pool(args.jobs) as pool:
+        for rows in pool.imap_unordered(_job, jobs):
+            last = rows[-1]
+            print(f"{time.monotonic() - started:7.0f} s  {last['agent']} {last['body']} "
+                  f"seed {last['seed']}: {last['distance']:.3f} m", flush=True)  # fmt: skip
 
 
 def plot(args: argparse.Namespace) -> None:
