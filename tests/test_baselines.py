@@ -122,12 +122,12 @@ def test_pso_killed_in_mid_search_repeats_that_search_identically(uninterrupted,
     run = co_optimization("pso", folder)
     evaluate, calls = run.evaluator.evaluate, []
 
-    def dies_in_the_second_generation_of_iteration_2(policy, candidates, horizon=None):
+    def dies_in_the_second_generation_of_iteration_2(policy, candidates, horizon=None, **kw):
         calls.append(len(candidates))
         # iteration 0: xi + gait (2 calls); 1: xi, gait, 2 generations; 2: xi, gait, 1st gen.
         if len(calls) == 2 + 4 + 3 + 1:
             raise Interrupted
-        return evaluate(policy, candidates, horizon)
+        return evaluate(policy, candidates, horizon, **kw)
 
     run.evaluator.evaluate = dies_in_the_second_generation_of_iteration_2
     with pytest.raises(Interrupted):
