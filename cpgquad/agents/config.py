@@ -6,10 +6,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3 import SAC
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from cpgquad.agents.buffers import check_capacity
 from cpgquad.agents.decisions import HeldDecisions, learner_steps
+from cpgquad.agents.device import resolve_device
 from cpgquad.agents.dual_sac import DualSAC
 from cpgquad.agents.encoder import PLANAR_POSITION
 from cpgquad.agents.phases import PhaseActions, is_cpg_env
@@ -54,7 +57,7 @@ class SACConfig:
     ent_coef: str = "0.01"  # "auto", "auto_<initial value>" or a fixed value such as "0.1"
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     xi_features: int | None = None  # width of the xi FC layer; null: half of e_t (40 : 20)
-    device: str = "cpu"
+    device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:<index>
     mask_position: bool = True  # hide the base's x, y position from the networks
     warmup_hold: int = 10  # steps each random warm-up action is held (1: SB3's i.i.d. draws)
     phase_range: float = 1.5  # actor box half-width in multiples of pi, wrapped onto the circle
@@ -90,6 +93,7 @@ class SACConfig:
             )
         if self.xi_features is not None and self.xi_features <= 0:
             raise ConfigError(f"agent.xi_features = {self.xi_features} must be > 0 or null")
+        resolve_device(self.device)
         require_whole("agent.warmup_hold", self.warmup_hold)
         require_whole("agent.decision_steps", self.decision_steps)
         if not self.phase_range >= 1.0:
@@ -104,6 +108,11 @@ class SACConfig:
                 f"agent.ent_coef = {self.ent_coef!r}; allowed: 'auto', "
                 "'auto_<initial value>' or a fixed value, all > 0"
             )
+
+    @property
+    def torch_device(self) -> th.device:
+        """The device ``device`` stands for on this machine (``auto`` resolved)."""
+        return resolve_device(self.device)
 
     def learner_kwargs(
         self, seed: int | None, tensorboard_log: str | None, verbose: int
@@ -130,7 +139,7 @@ class SACConfig:
             "tensorboard_log": tensorboard_log,
             "verbose": verbose,
             "seed": seed,
-            "device": self.device,
+            "device": self.torch_device,
             "warmup_hold": self.warmup_hold,
         }
 
@@ -157,8 +166,11 @@ class SACConfig:
         verbose: int = 0,
     ) -> OffPolicyAlgorithm:
         """SB3 SAC with the Fig. 4 policy on :meth:`learner_env` of ``env``."""
+        env = self.learner_env(env)
+        spaces = env.observation_space, env.action_space
+        check_capacity({"agent.buffer_size": self.buffer_size}, *spaces)
         kwargs = self.learner_kwargs(seed, tensorboard_log, verbose)
-        return CPGSAC(MorphologyPolicy, self.learner_env(env), **kwargs)
+        return CPGSAC(MorphologyPolicy, env, **kwargs)
 
 
 @dataclass

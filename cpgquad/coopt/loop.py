@@ -26,12 +26,16 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import DualSAC, DualSACConfig
+from cpgquad.coopt.job import plain, resume_changes
 from cpgquad.coopt.progress import progress_line
+from cpgquad.coopt.requeue import JOB_ID_KEY, is_slurm_requeue, slurm_job_id
 from cpgquad.coopt.run_folder import RunFolder
 from cpgquad.coopt.settings import CoOptSettings
+from cpgquad.coopt.timing import Stopwatch
 from cpgquad.coopt.tracking import NullTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
+from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
 from cpgquad.gaits.learned import learned_gait, policy_phases
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
@@ -65,8 +69,13 @@ class CoOptimization:
         run_dir: the run folder (tables, checkpoints, ``gait.json``).
         log: receives one progress line per iteration.
         tracker: receives every iteration's row; closed when :meth:`run` ends.
+        resume: continue the run in ``run_dir`` (which must hold one); without it ``run_dir``
+            must not hold a run, except when this is a SLURM requeue of the job that started
+            it (:func:`~cpgquad.coopt.requeue.is_slurm_requeue`), which resumes.
+        job_extra: more JSON data for a fresh run's ``job.json`` (the app's overrides).
 
-    Everything is checked here, before any work starts.
+    Everything is checked here, before any work starts; :meth:`run` then holds the folder's
+    lock and checks the folder against this configuration before the first write.
     """
 
     def __init__(
@@ -78,8 +87,13 @@ class CoOptimization:
         run_dir: str | Path,
         log: Callable[[str], None] = _LOGGER.info,
         tracker: NullTracker | None = None,
+        resume: bool = False,
+        job_extra: Mapping[str, Any] | None = None,
     ) -> None:
         self.settings = settings
+        self.resume = resume
+        self.job_extra = dict(job_extra or {})
+        self._latest: tuple[Path, dict] | None = None  # the checkpoint a resume starts from
         self.env_kwargs = dict(env_kwargs)
         sim = self.env_kwargs.setdefault("sim", SimParams())
         self.env_kwargs.setdefault("cpg", CPGParams(dt=sim.dt))  # the gait.json records it
@@ -106,6 +120,51 @@ class CoOptimization:
         )
         self.folder = RunFolder(self.run_dir)
         self.total = len(self.initial) + settings.iterations
+
+    # ------------------------------------------------------------------ the run folder
+    def job_config(self) -> dict:
+        """This run's configuration as JSON data (what ``job.json`` records)."""
+        return plain(
+            {
+                **plain(self.settings),
+                "agent": self.agent_config,
+                "optimizer": {"name": self.searcher.name, **plain(self.searcher.config)},
+                "env": self.env_kwargs,
+            }
+        )
+
+    def _claim(self) -> None:
+        """Check the folder against this run and record the job (under the folder's lock)."""
+        folder, root = self.folder, str(self.run_dir)
+        holds = folder.holds_run()
+        if holds and not self.resume:
+            if not is_slurm_requeue(self.run_dir):
+                raise ConfigError(
+                    f"run folder {root!r} already holds a run; continue it with "
+                    f"resume={root} (resume=True in Python) or give a new folder"
+                )
+            self.log(f"SLURM requeue of job {slurm_job_id()}: resuming {root}")
+            self.resume = True
+        if self.resume and not holds:
+            raise ConfigError(f"resume={root!r}: that folder holds no run to continue")
+        config = self.job_config()
+        job = folder.read_job() or {"config": config, "resumes": [], **self.job_extra}
+        changed = resume_changes(root, job["config"], config) if self.resume else {}
+        if changed:
+            self.log(f"resume applies {changed}")
+            job["resumes"].append({"changed": changed})
+        job["config"] = config
+        if slurm_job_id() is not None:
+            job[JOB_ID_KEY] = slurm_job_id()
+        self._latest = None
+        if self.resume:
+            folder.clean()
+            self._latest = folder.latest_checkpoint()
+            if self._latest is None:
+                self.log(f"{root} has no checkpoint yet: starting again at iteration 0")
+            for warning in folder.restore(self._latest):
+                self.log(f"warning: {warning}")
+        folder.write_job(job)
 
     # ------------------------------------------------------------------ pieces
     def _make_agent(self) -> DualSAC:
@@ -134,43 +193,63 @@ class CoOptimization:
             )
         ]
 
-    def _search(self, iteration: int) -> Morphology:
+    def _search(self, iteration: int, watch: Stopwatch) -> Morphology:
         """Lines 19-27: propose, evaluate with pi_pop, return the argmax."""
-        self.searcher.begin(iteration, self.agent)
         policy = policy_phases(self.agent, "population")
-        while candidates := self.searcher.ask():
-            self.searcher.tell(candidates, self.evaluator.evaluate(policy, candidates))
-        return self.searcher.best()
+        with watch.part("search_proposals"):
+            self.searcher.begin(iteration, self.agent)
+            candidates = self.searcher.ask()
+        while candidates:
+            with watch.part("search_rollouts"):
+                evaluations = self.evaluator.evaluate(policy, candidates)
+            with watch.part("search_proposals"):
+                self.searcher.tell(candidates, evaluations)
+                candidates = self.searcher.ask()
+        with watch.part("search_proposals"):
+            return self.searcher.best()
 
     # ------------------------------------------------------------------ the loop
-    def _iteration(self, iteration: int, xi: Morphology) -> tuple[dict, list[dict], Morphology]:
+    def _iteration(
+        self, iteration: int, xi: Morphology, watch: Stopwatch
+    ) -> tuple[dict, list[dict], Morphology]:
         settings = self.settings
-        self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
-        self.agent.start_morphology(xi)
         episodes = _EpisodeReturns()
-        self.agent.learn(
-            self.agent_config.learner_steps(
-                settings.training.steps(initial=iteration < len(self.initial))
-            ),
-            callback=episodes,
-            reset_num_timesteps=False,
-            tb_log_name="dual_sac",
-            progress_bar=settings.training.progress_bar,
-        )
-        evaluation = self.evaluator.evaluate(policy_phases(self.agent, "population"), [xi])[0]
-        gait = learned_gait(
-            self.agent, self.evaluator, xi, self.protocol, "individual",
-            settings.evaluation.gait_steps,
-        )  # fmt: skip
+        with watch.part("training"):
+            self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
+            self.agent.start_morphology(xi)
+            self.agent.learn(
+                self.agent_config.learner_steps(
+                    settings.training.steps(initial=iteration < len(self.initial))
+                ),
+                callback=episodes,
+                reset_num_timesteps=False,
+                tb_log_name="dual_sac",
+                progress_bar=settings.training.progress_bar,
+            )
+        with watch.part("evaluation"):
+            evaluation = self.evaluator.evaluate(policy_phases(self.agent, "population"), [xi])[0]
+            gait = learned_gait(
+                self.agent, self.evaluator, xi, self.protocol, "individual",
+                settings.evaluation.gait_steps,
+            )  # fmt: skip
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
-        xi_new = self._search(iteration) if searching else xi
+        xi_new = self._search(iteration, watch) if searching else xi
         candidates = self._candidate_rows(iteration) if searching else []
         row = {
             "iteration": iteration,
             "phase": "init" if iteration < n_init else "search",
             **_xi_columns(xi),
-            **evaluation.to_row(("fitness", "episode_return", "distance", "energy")),
+            **evaluation.to_row(
+                (
+                    "fitness",
+                    "episode_return",
+                    "distance",
+                    "energy",
+                    "mechanical_energy",
+                    "cost_of_transport",
+                )
+            ),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
             **dict(zip(PHASE_NAMES, gait.tolist(), strict=True)),
@@ -183,14 +262,16 @@ class CoOptimization:
     def run(self) -> list[dict]:
         """Run (or continue) the co-optimisation; returns the iteration rows."""
         try:
-            if self.settings.torch_threads is not None:
-                th.set_num_threads(self.settings.torch_threads)
-            self.agent = self._make_agent()
-            try:
-                return self._run()
-            finally:
-                self.evaluator.close()
-                self.agent.env.close()
+            with self.folder.lock():
+                self._claim()
+                if self.settings.torch_threads is not None:
+                    th.set_num_threads(self.settings.torch_threads)
+                self.agent = self._make_agent()
+                try:
+                    return self._run()
+                finally:
+                    self.evaluator.close()
+                    self.agent.env.close()
         finally:
             self.tracker.close()
 
@@ -198,27 +279,31 @@ class CoOptimization:
         start, rows, candidates, xi_new = self._restore()
         wall_before = float(rows[-1]["wall_time"]) if rows else 0.0
         started = time.monotonic()
+        watch = Stopwatch()
         for iteration in range(start, self.total):
             xi = self.initial[iteration] if iteration < len(self.initial) else xi_new
-            row, new_candidates, xi_new = self._iteration(iteration, xi)
+            row, new_candidates, xi_new = self._iteration(iteration, xi, watch)
+            with watch.part("checkpoint"):
+                self._save_state(iteration, [*rows, row])
+            row.update(watch.lap())
             row["wall_time"] = wall_before + time.monotonic() - started
             rows.append(row)
             candidates.extend(new_candidates)
-            self._checkpoint(iteration, rows, candidates, xi_new)
-            self.tracker.log_iteration(row, xi_new)
-            elapsed = time.monotonic() - started
-            self.log(progress_line(row, rows, xi_new, self.total, elapsed, iteration + 1 - start))
+            with watch.part("tracking"):
+                self._commit(iteration, rows, candidates, xi_new)
+                self.tracker.log_iteration(row, xi_new)
+                elapsed = time.monotonic() - started
+                done = iteration + 1 - start
+                self.log(progress_line(row, rows, xi_new, self.total, elapsed, done))
         return rows
 
     # ------------------------------------------------------------------ persistence
-    def _checkpoint(
-        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
-    ) -> None:
+    def _save_state(self, iteration: int, rows: list[dict]) -> None:
+        """The costly part of a checkpoint: model, the buffers' new rows, gait.json."""
         folder = self.folder.checkpoint_dir(iteration)
         folder.mkdir(parents=True, exist_ok=True)
         self.agent.save(folder / "model.zip")
-        self.agent.save_replay_buffers(folder)
-        self.folder.write_tables(rows, candidates)
+        self.agent.save_replay_buffers(folder, self.folder.replay_log)
         best = max(rows, key=lambda r: float(r["fitness"]))
         GaitRecord.create(
             Morphology.from_array([float(best[c]) for c in XI_COLUMNS], bounds=self.bounds),
@@ -226,7 +311,13 @@ class CoOptimization:
             cpg=self.evaluator.env_kwargs["cpg"],
             name=f"coopt_iteration_{best['iteration']}",
             metrics={k: float(best[k]) for k in ("fitness", "distance", "energy")},
-        ).save(self.folder.gait_json)
+        ).save(folder / self.folder.gait_json.name)
+
+    def _commit(
+        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
+    ) -> None:
+        """Write the tables and publish the iteration's checkpoint as the last completed one."""
+        self.folder.write_tables(self.folder.checkpoint_dir(iteration), rows, candidates)
         self.folder.commit_checkpoint(
             iteration,
             {
@@ -238,16 +329,22 @@ class CoOptimization:
         )
 
     def _restore(self) -> tuple[int, list[dict], list[dict], Morphology]:
-        latest = self.folder.latest_checkpoint()
+        latest = self._latest
         if latest is None:
             return 0, [], [], self.initial[0]
         folder, state = latest
         completed = int(state["completed_iterations"])
         env = self.agent.get_env()
-        self.agent = DualSAC.load(folder / "model.zip", env=env, device=self.agent_config.device)
+        self.agent = DualSAC.load(
+            folder / "model.zip",
+            env=env,
+            device=self.agent_config.torch_device,
+            trust=self.settings.trust,
+            train_freq=self.agent_config.train_freq,
+        )
         self.agent.load_replay_buffers(folder)
         self.searcher.load_state_dict(state["searcher"])
-        rows, candidates = self.folder.read_tables(completed)
+        rows, candidates = self.folder.read_tables(folder)
         self.log(
             f"resuming {self.run_dir} after iteration {completed - 1} "
             f"({completed}/{self.total} done)"

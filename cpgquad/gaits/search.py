@@ -92,12 +92,14 @@ def pso_gait_search(
     iterations: int = 100,
     seed: int = 0,
     initial: Mapping[str, Sequence[float]] | None = None,
+    log: Callable[[str], None] | None = None,
     after_generation: Callable[[PSOTrial], bool] | None = None,
 ) -> PSOGaitResult:
     """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
 
     ``iterations`` generations of ``particles`` rollouts each, one generation in parallel at a
     time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
+    ``log`` receives one line per generation (its best and the best so far).
     ``after_generation`` gets the best trial so far after each generation; returning False
     stops the search there.
     """
@@ -125,6 +127,13 @@ def pso_gait_search(
             study.tell(trial, evaluation.distance)
             trials.append(
                 PSOTrial(generation, particle, tuple(phases[particle].tolist()), evaluation)
+            )
+        if log is not None:
+            here, best = _best(trials[-particles:]), _best(trials)
+            log(
+                f"generation {generation + 1}/{iterations}: best {here.evaluation.distance:+.3f} m"
+                f", best so far {best.evaluation.distance:+.3f} m at phases "
+                f"({' '.join(f'{p:+.2f}' for p in best.phases)})"
             )
         if after_generation is not None and not after_generation(_best(trials)):
             break

@@ -17,7 +17,7 @@ gradient_steps: 1
 target_update_interval: 1
 net_arch: [256, 256]      # ReLU MLP of actor and critic (Fig. 4)
 xi_features: null         # xi FC width; null: half of e_t, so e_t : xi = 2 : 1
-device: cpu
+device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, cuda:<index>
 
 # The learner's set-up on the CPG env (agent=dual_sac_paper / sac_paper switch it off).
 # Measured on the nominal body (old physics, 100-step distance over 5 evaluation seeds):

@@ -18,7 +18,7 @@ gradient_steps: 1
 target_update_interval: 1
 net_arch: [256, 256]      # ReLU MLP of actor and critic (Fig. 4)
 xi_features: null         # xi FC width; null: half of e_t, so e_t : xi = 2 : 1
-device: cpu
+device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, cuda:<index>
 
 # The paper's set-up: learned entropy coefficient, the raw observation, SB3's i.i.d. warm-up,
 # the env's box [-pi, pi], one decision per RL step.
