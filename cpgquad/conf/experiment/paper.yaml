@@ -2,7 +2,10 @@
 # Table I: horizon 1000, D_ind 1e6, D_pop 1e7, 30 random + 30 BO steps, batch 256, [256, 256].
 iterations: 100
 training:
-  steps_per_morphology: 1000
+  steps_per_morphology: 1000   # one Table-I episode per body (our reading of Alg. 1); Coadaptation
+                               # uses 100 episodes x 1000 steps (300 for the initial designs),
+                               # ~3.5 h per body at the ~0.125 s of CPU per DualSAC RL step here
+  initial_steps_per_morphology: null  # not measured: the same as later bodies
   episode_steps: 1000
 evaluation:
   horizon: 1000

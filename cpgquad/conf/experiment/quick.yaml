@@ -6,7 +6,12 @@ defaults:
   - override /cpg: mg90s
 iterations: 10
 training:
-  steps_per_morphology: 1000   # RL steps on each body (5 hand-set + 10 searched = 15 bodies)
+  steps_per_morphology: 1000   # RL steps on each body (5 hand-set + 10 searched = 15 bodies);
+                               # on the nominal body the default learner's gait first beat pace
+                               # at 1000 steps (1 seed, old physics: samples/learning_curves/);
+                               # Coadaptation trains 100 x 1000 steps per design: ~3.5 h here
+  initial_steps_per_morphology: null  # same as later bodies: a cheaper later body (the
+                                      # population network's head start) was not measured
   episode_steps: 80            # 20 s episodes (one RL step = one 4 Hz cycle = 0.25 s)
 evaluation:
   horizon: 40                  # 10 s pi_pop rollouts per candidate
