@@ -34,3 +34,7 @@ class HeldWarmup:
             self._held_action = held
         buffer_action = self.policy.scale_action(held)  # type: ignore[attr-defined]
         return held.copy(), buffer_action
+
+    def _excluded_save_params(self) -> list[str]:
+        # the held action is warm-up state, and an array would be pickled into the zip
+        return [*super()._excluded_save_params(), "_held_action"]  # type: ignore[misc]
