@@ -24,6 +24,8 @@ TINY = [
     "agent.batch_size=8",
     "agent.net_arch=[16,16]",
     "agent.buffer_size=500",
+    "evaluation_steps=2",  # env=cpg scores the learned gait at the end: 5 rollouts of 2 steps
+    "gait_steps=2",
 ]
 
 
