@@ -26,6 +26,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import DualSAC, DualSACConfig
+from cpgquad.agents.phases import phases_from_actions
 from cpgquad.coopt.job import plain, resume_changes
 from cpgquad.coopt.progress import progress_line
 from cpgquad.coopt.requeue import JOB_ID_KEY, is_slurm_requeue, slurm_job_id
@@ -37,8 +38,9 @@ from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
+from cpgquad.gaits.learned import learned_gait
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
-from cpgquad.rollouts import ActorPolicy, CandidateEvaluator, Policy
+from cpgquad.rollouts import ActorPolicy, CandidateEvaluator, EvaluationProtocol
 from cpgquad.search import MorphologySearcher, derived_seed
 
 _LOGGER = logging.getLogger("cpgquad.coopt")
@@ -107,12 +109,15 @@ class CoOptimization:
         self.searcher = searcher
         self.searcher.bind(self.run_dir)
         evaluation = settings.evaluation
+        # candidates (and each iteration's row) get one rollout, at the first evaluation seed;
+        # the learner's envs are reset with the run seed, which the protocol refuses to reuse
+        self.protocol = EvaluationProtocol(training_seeds=(settings.seed,))
         self.evaluator = CandidateEvaluator(
             env_kwargs={k: v for k, v in self.env_kwargs.items() if k != "morphology"},
             horizon=evaluation.horizon,
             discount=evaluation.discount,
             workers=evaluation.workers,
-            seed=settings.seed,
+            seed=self.protocol.seeds[0],
         )
         self.folder = RunFolder(self.run_dir)
         self.total = len(self.initial) + settings.iterations
@@ -175,16 +180,6 @@ class CoOptimization:
             Monitor(env), seed=self.settings.seed, tensorboard_log=tensorboard
         )
 
-    def _gait_policy(self, record: list) -> Policy:
-        """pi_ind, run here so that its actions can be recorded."""
-
-        def act(obs: np.ndarray) -> np.ndarray:
-            actions = self.agent.predict(obs, deterministic=True, network="individual")[0]
-            record.append(actions[0])
-            return actions
-
-        return act
-
     def _candidate_rows(self, iteration: int) -> list[dict]:
         return [
             {
@@ -223,20 +218,22 @@ class CoOptimization:
             self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
             self.agent.start_morphology(xi)
             self.agent.learn(
-                settings.training.steps_per_morphology,
+                self.agent_config.learner_steps(
+                    settings.training.steps(initial=iteration < len(self.initial))
+                ),
                 callback=episodes,
                 reset_num_timesteps=False,
                 tb_log_name="dual_sac",
                 progress_bar=settings.training.progress_bar,
             )
-        actions: list[np.ndarray] = []
         with watch.part("evaluation"):
             # one copy of pi_pop for the body and the search: the workers receive it once
-            pi_pop = ActorPolicy(self.agent.pop_policy)
+            pi_pop = ActorPolicy(self.agent.pop_policy, phases_from_actions)
             evaluation = self.evaluator.evaluate(pi_pop, [xi])[0]
-            self.evaluator.evaluate(
-                self._gait_policy(actions), [xi], horizon=settings.evaluation.gait_steps
-            )
+            gait = learned_gait(
+                self.agent, self.evaluator, xi, self.protocol, "individual",
+                settings.evaluation.gait_steps,
+            )  # fmt: skip
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
         xi_new = self._search(iteration, watch, pi_pop) if searching else xi
@@ -257,7 +254,7 @@ class CoOptimization:
             ),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
-            **dict(zip(PHASE_NAMES, (float(a) for a in actions[-1]), strict=True)),
+            **dict(zip(PHASE_NAMES, gait.tolist(), strict=True)),
             "candidates": len(candidates),
             "best_candidate_fitness": max((c["fitness"] for c in candidates), default=math.nan),
             "timesteps": self.agent.num_timesteps,

@@ -21,17 +21,30 @@ class TrainingConfig:
     """Lower level: how long DualSAC trains on each morphology."""
 
     steps_per_morphology: int = 1000  # RL steps (CPG cycles) collected on each xi
+    initial_steps_per_morphology: int | None = None  # on each hand-set xi; null: the same
     episode_steps: int = 1000  # horizon of a training episode (Table I)
     progress_bar: bool = False
 
     def __post_init__(self) -> None:
         require_whole("training.steps_per_morphology", self.steps_per_morphology)
+        require_whole(
+            "training.initial_steps_per_morphology",
+            self.initial_steps_per_morphology,
+            allow_none=True,
+        )
+
+    def steps(self, initial: bool) -> int:
+        """RL steps on a hand-set body (``initial``) or on a searched one."""
+        if initial and self.initial_steps_per_morphology is not None:
+            return self.initial_steps_per_morphology
+        return self.steps_per_morphology
         require_whole("training.episode_steps", self.episode_steps)
 
 
 @dataclass
 class EvaluationConfig:
-    """Fitness of a candidate: one deterministic pi_pop rollout (eq 30).
+    """Fitness of a candidate: one deterministic pi_pop rollout (eq 30), reset with the first
+    evaluation seed of :class:`~cpgquad.rollouts.EvaluationProtocol` (never a training seed).
 
     ``horizon``, ``discount`` and ``workers`` are checked by the
     :class:`~cpgquad.rollouts.CandidateEvaluator` they configure.
@@ -40,7 +53,7 @@ class EvaluationConfig:
     horizon: int = 1000  # RL steps per rollout (Table I's horizon)
     discount: float = 0.99  # gamma of eq 30; 1.0 for the plain return
     workers: int = 2  # processes stepping candidate envs (0: in this process)
-    gait_steps: int = 20  # RL steps of pi_ind whose mean action is the learned gait
+    gait_steps: int = 20  # RL steps of pi_ind whose circular mean is the learned gait
 
     def __post_init__(self) -> None:
         require_whole("evaluation.gait_steps", self.gait_steps)

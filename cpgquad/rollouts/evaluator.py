@@ -229,12 +229,23 @@ class CandidateEvaluator:
             raise RuntimeError(f"a candidate-evaluation worker died during {command!r}") from err
 
     def evaluate(
-        self, policy: Policy, morphologies: Sequence[Morphology], horizon: int | None = None
+        self,
+        policy: Policy,
+        morphologies: Sequence[Morphology],
+        horizon: int | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> list[Evaluation]:
-        """One deterministic rollout per morphology (``horizon`` RL steps unless given)."""
+        """One deterministic rollout per morphology (``horizon`` RL steps unless given).
+
+        Candidate i's env is reset with ``seeds[i]`` (default: :attr:`seed` for every one), so
+        one call can run the same body under several rollout seeds side by side.
+        """
         if not morphologies:
             return []
         count, horizon = len(morphologies), horizon or self.horizon
+        seeds = [self.seed] * count if seeds is None else [int(s) for s in seeds]
+        if len(seeds) != count:
+            raise ConfigError(f"{len(seeds)} rollout seeds for {count} candidates")
         self._start(count)
         parts = 1 if self._local is not None else min(self.workers, count)
         splits = np.array_split(np.arange(count), parts)
@@ -244,7 +255,7 @@ class CandidateEvaluator:
             payloads = [
                 (
                     [xis[i] for i in idx],
-                    [self.seed] * len(idx),
+                    [seeds[i] for i in idx],
                     horizon,
                     self.discount,
                     policy.token,
@@ -256,7 +267,7 @@ class CandidateEvaluator:
         else:
             obs = np.concatenate(
                 self._call(
-                    "reset", [([xis[i] for i in idx], [self.seed] * len(idx)) for idx in splits]
+                    "reset", [([xis[i] for i in idx], [seeds[i] for i in idx]) for idx in splits]
                 )
             )
 

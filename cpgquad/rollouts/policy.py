@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Callable
 
 import numpy as np
 from stable_baselines3.common.policies import BasePolicy
@@ -24,14 +25,21 @@ class ActorPolicy:
     training the original afterwards does not change it, and it pickles small (no view of
     anybody else's tensors), so :class:`~cpgquad.rollouts.CandidateEvaluator` sends it to each
     worker once and the workers step their candidates without a round trip per RL step.
-    ``token`` names the snapshot: workers that hold it are not sent it again.
+    ``token`` names the snapshot: workers that hold it are not sent it again. ``to_env`` maps
+    the policy's actions to the env's (e.g. learner actions to CPG phases); it must pickle,
+    i.e. be a module-level function.
     """
 
-    def __init__(self, policy: BasePolicy) -> None:
+    def __init__(
+        self,
+        policy: BasePolicy,
+        to_env: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
         snapshot = type(policy)(**policy._get_constructor_parameters())
         snapshot.load_state_dict(policy.state_dict())
         snapshot.set_training_mode(False)
         self.policy = snapshot.to("cpu")
+        self.to_env = to_env
         self.token = uuid.uuid4().hex
 
     def __call__(self, observations: np.ndarray) -> np.ndarray:
@@ -40,4 +48,5 @@ class ActorPolicy:
         if n < MIN_ROWS:
             padding = np.zeros((MIN_ROWS - n, *observations.shape[1:]), observations.dtype)
             observations = np.concatenate([observations, padding])
-        return self.policy.predict(observations, deterministic=True)[0][:n]
+        actions = self.policy.predict(observations, deterministic=True)[0][:n]
+        return actions if self.to_env is None else self.to_env(actions)
