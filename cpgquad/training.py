@@ -2,10 +2,12 @@
 
 cpgquad-train agent=sac env=vanilla morphology.hind_leg_length=1.2 total_timesteps=200000 seed=1
 
-The Hydra run folder receives ``model.zip``, ``episodes.csv`` (one row per finished episode)
-and ``tensorboard/``. ``episodes.csv`` is written as ``episodes.csv.part`` while training runs
-and renamed once the model is saved, so a run that was stopped early is never mistaken for a
-complete one.
+The Hydra run folder receives ``model.zip``, ``episodes.csv`` (one row per finished episode),
+``tensorboard/``, with ``eval_freq`` SB3's ``EvalCallback`` output in ``eval/``
+(``evaluations.npz``, ``best_model.zip``) and with ``save_freq`` ``CheckpointCallback``'s
+models in ``checkpoints/`` (rl-zoo's ``--eval-freq`` and ``--save-freq``). ``episodes.csv``
+is written as ``episodes.csv.part`` while training runs and renamed once the model is saved,
+so a run that was stopped early is never mistaken for a complete one.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 import torch as th
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import SACConfig
@@ -38,13 +41,18 @@ class TrainSettings:
     total_timesteps: int = 100_000  # env steps (RL steps of the chosen env)
     seed: int = 0
     progress_bar: bool = False
-    verbose: int = 0
+    verbose: int = 1  # SB3's progress rows every log_interval episodes
     log_interval: int = 4  # episodes between SB3 log dumps
+    eval_freq: int = 10_000  # env steps between EvalCallback evaluations; 0: none
+    eval_episodes: int = 3  # deterministic episodes per evaluation
+    save_freq: int = 0  # env steps between CheckpointCallback saves; 0: none
     torch_threads: int | None = 1  # intra-op threads; null: torch's default
 
     def __post_init__(self) -> None:
-        for key in ("total_timesteps", "log_interval"):
+        for key in ("total_timesteps", "log_interval", "eval_episodes"):
             require_whole(key, getattr(self, key))
+        for key in ("eval_freq", "save_freq", "verbose"):
+            require_whole(key, getattr(self, key), 0)
         require_whole("torch_threads", self.torch_threads, allow_none=True)
 
 
@@ -96,8 +104,9 @@ class Training:
     make_env: Callable[[], gym.Env]
     env_kind: str
 
-    def run(self, run_dir: str | Path) -> Path:
-        """Train and write ``model.zip``, ``episodes.csv`` and ``tensorboard/`` into ``run_dir``."""
+    def run(self, run_dir: str | Path) -> float:
+        """Train and write the run folder's files into ``run_dir``; returns the mean return of
+        the last (up to) 10 training episodes (NaN if none finished), the run's objective."""
         settings, agent, run_dir = self.settings, self.agent, Path(run_dir)
         if settings.torch_threads is not None:
             th.set_num_threads(settings.torch_threads)
@@ -111,9 +120,29 @@ class Training:
         episodes = run_dir / "episodes.csv"
         partial = episodes.with_name(episodes.name + ".part")
         constants = {"agent": agent.name, "env": self.env_kind, "seed": settings.seed}
+        callbacks: list[BaseCallback] = [EpisodeCSV(partial, constants)]
+        eval_env = None
+        if settings.eval_freq:
+            eval_env = Monitor(self.make_env())
+            callbacks.append(
+                EvalCallback(
+                    eval_env,
+                    n_eval_episodes=settings.eval_episodes,
+                    eval_freq=settings.eval_freq,
+                    log_path=str(run_dir / "eval"),
+                    best_model_save_path=str(run_dir / "eval"),
+                    verbose=settings.verbose,
+                )
+            )
+        if settings.save_freq:
+            callbacks.append(
+                CheckpointCallback(
+                    settings.save_freq, str(run_dir / "checkpoints"), name_prefix=agent.name
+                )
+            )
         model.learn(
             settings.total_timesteps,
-            callback=EpisodeCSV(partial, constants),
+            callback=callbacks,
             log_interval=settings.log_interval,
             tb_log_name=agent.name,
             progress_bar=settings.progress_bar,
@@ -121,4 +150,7 @@ class Training:
         model.save(run_dir / "model.zip")
         os.replace(partial, episodes)
         env.close()
-        return run_dir
+        if eval_env is not None:
+            eval_env.close()
+        returns = [float(info["r"]) for info in model.ep_info_buffer][-10:]
+        return float(np.mean(returns)) if returns else float("nan")

@@ -6,6 +6,7 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 from stable_baselines3 import SAC
@@ -64,8 +65,19 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         f"hydra.run.dir={tmp_path}",
         *TINY,
         *extra,
+        "eval_freq=15",
+        "eval_episodes=1",
+        "save_freq=15",
     )
     assert result.returncode == 0, result.stderr
+    assert f"cpgquad-train: run folder {tmp_path}" in result.stdout
+    assert "Eval num_timesteps=15" in result.stdout  # progress rows by default (verbose=1)
+    evaluations = np.load(tmp_path / "eval" / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [15, 30]
+    assert evaluations["results"].shape == (2, 1)
+    assert (tmp_path / "eval" / "best_model.zip").is_file()
+    saved = sorted(p.name for p in (tmp_path / "checkpoints").iterdir())
+    assert saved == [f"{agent}_15_steps.zip", f"{agent}_30_steps.zip"]
     model = cls.load(tmp_path / "model.zip", device="cpu")
     assert model.num_timesteps == 3 * HORIZON
     with (tmp_path / "episodes.csv").open() as handle:
@@ -87,6 +99,8 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         int(r["length"]) == HORIZON and r["agent"] == agent and r["env"] == env for r in rows
     )
     assert not (tmp_path / "episodes.csv.part").exists()
+    mean_return = np.mean([float(r["return"]) for r in rows])  # the app's objective
+    assert f"mean return of the last episodes {mean_return:.3f}" in result.stdout
     assert list((tmp_path / "tensorboard").glob("*/events.out.tfevents.*"))
     assert "hind_leg_length: 1.2" in (tmp_path / ".hydra" / "config.yaml").read_text()
 

@@ -2,13 +2,13 @@
 
 cpgquad-train agent=sac env=vanilla morphology.hind_leg_length=1.2 total_timesteps=200000 seed=1
 
-The run folder receives ``model.zip``, ``episodes.csv`` and ``tensorboard/``
-(:mod:`cpgquad.training`).
+The run folder receives ``model.zip``, ``episodes.csv``, ``tensorboard/`` and, with
+``eval_freq``/``save_freq``, ``eval/`` and ``checkpoints/`` (:mod:`cpgquad.training`).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+import logging
 
 import hydra
 from omegaconf import DictConfig
@@ -22,8 +22,14 @@ register_all()
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 @report_bad_input("cpgquad-train")
-def main(cfg: DictConfig) -> Path:
-    return make_training(cfg).run(output_dir())
+def main(cfg: DictConfig) -> float:
+    """Train; returns the mean return of the last 10 episodes, for optimising sweepers."""
+    run_dir, log = output_dir(), logging.getLogger("cpgquad.train")
+    training = make_training(cfg)  # checks everything before any work starts
+    log.info(f"cpgquad-train: run folder {run_dir}")
+    objective = training.run(run_dir)
+    log.info(f"cpgquad-train: done, mean return of the last episodes {objective:.3f} ({run_dir})")
+    return objective
 
 
 if __name__ == "__main__":

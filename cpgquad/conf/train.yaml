@@ -12,9 +12,14 @@ defaults:
 
 total_timesteps: 100000  # env steps (RL steps of the chosen env)
 seed: 0
-progress_bar: false
-verbose: 0
+progress_bar: false      # SB3's tqdm bar; off so that logs and multirun output stay readable
+verbose: 1               # SB3's progress rows (rollout/, train/) every log_interval episodes
 log_interval: 4          # episodes between SB3 log dumps (TensorBoard, stdout if verbose)
+eval_freq: 10000         # env steps between EvalCallback runs (eval/: evaluations.npz,
+                         # best_model.zip), as rl-zoo's --eval-freq; 0: no evaluation
+eval_episodes: 3         # deterministic episodes per evaluation (the reset seed varies the CPG start)
+save_freq: 0             # env steps between CheckpointCallback saves into checkpoints/ (rl-zoo's
+                         # --save-freq); 0: only the final model.zip
 torch_threads: 1         # intra-op threads; 1 avoids thread contention on shared machines and
                          # in parallel multiruns (null: torch's default, one per core)
 
