@@ -63,7 +63,24 @@ def test_app_reads_a_run_folder_and_names_the_sketch_after_the_gait(tmp_path: Pa
     _gait(name="walk_slow").save(run / "gait.json")
     result = _export_app(f"source={run}", "mode=cpg", f"out={tmp_path / 'out'}")
     assert result.returncode == 0, result.stderr
-    assert (tmp_path / "out" / "walk_slow" / "walk_slow.ino").is_file()
+    ino = Path(result.stdout.strip())
+    assert ino.parent.parent == tmp_path / "out" and ino.stem == ino.parent.name
+    assert re.fullmatch(r"walk_slow_cpg_[0-9a-f]{8}", ino.stem) and ino.is_file()
+
+
+def test_default_names_keep_other_runs_gaits_and_modes_apart(tmp_path: Path):
+    """Two runs' best gaits share a name (coopt_iteration_3); neither export overwrites the
+    other, nor does mode=cpg overwrite mode=playback; exporting the same gait again does."""
+    first, second = _gait(f=2.0, name="coopt_iteration_3"), _gait(f=1.5, name="coopt_iteration_3")
+    out = tmp_path / "out"
+    sketches = [
+        export_sketch(first, "playback", out),
+        export_sketch(second, "playback", out),
+        export_sketch(first, "cpg", out),
+        export_sketch(first, "playback", out),
+    ]
+    assert len({s.parent for s in sketches[:3]}) == 3 and sketches[3] == sketches[0]
+    assert sorted(p.name for p in out.iterdir()) == sorted(s.parent.name for s in sketches[:3])
 
 
 @pytest.mark.parametrize(

@@ -8,6 +8,8 @@ and ``gait.h`` (the mode: a PROGMEM table, or the CPG's constants and integrator
 from __future__ import annotations
 
 import enum
+import hashlib
+import json
 import math
 import os
 import re
@@ -46,6 +48,14 @@ class ExportMode(enum.Enum):
     cpg = "cpg"  # the oscillators of eq 22, integrated on the board
 
 
+def default_sketch_name(record: GaitRecord, mode: ExportMode | str) -> str:
+    """``<gait name>_<mode>_<8 hex digits of the gait's content>``: the same for a re-export of
+    the same gait, different for any other (another run's ``coopt_iteration_3``, say)."""
+    content = json.dumps(record.to_dict(), sort_keys=True).encode()
+    mode_name = mode.value if isinstance(mode, ExportMode) else str(mode)
+    return f"{record.name}_{mode_name}_{hashlib.sha256(content).hexdigest()[:8]}"
+
+
 def export_sketch(
     record: GaitRecord,
     mode: ExportMode | str,
@@ -57,9 +67,11 @@ def export_sketch(
     """Check the gait against the servos and the board, then write ``<out>/<name>/``.
 
     Returns the path of ``<name>.ino``. Raises :class:`ExportError` before writing anything
-    if the gait or the sketch cannot be played; ``name`` defaults to the gait's name.
+    if the gait or the sketch cannot be played. ``name`` defaults to
+    :func:`default_sketch_name`, which differs for every other gait or mode, so that exports of
+    different runs never overwrite each other.
     """
-    sketch_name = name or record.name
+    sketch_name = name or default_sketch_name(record, mode)
     files = render_sketch(record, mode, sketch_name, calibration, robot)
     folder = Path(out) / sketch_name
     folder.mkdir(parents=True, exist_ok=True)
