@@ -10,4 +10,7 @@ mem_gb: 8
 gpus_per_node: 0         # the networks are small; CPU is enough
 tasks_per_node: 1
 array_parallelism: 32    # jobs of one multirun running at the same time
+max_num_timeout: 3       # requeues of a job that hit its time limit or was pre-empted (submitit's
+                         # checkpoint hook; 0 would drop it). The requeued job runs in the same
+                         # job folder and continues from its last completed iteration.
 setup: []                # shell lines run before each job, e.g. ["source ~/venvs/cpgquad/bin/activate"]
