@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -283,6 +284,79 @@ def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
     training_tags = EventAccumulator(str(training_dir)).Reload().Tags()["scalars"]
     assert any(t.startswith("train/pop/") for t in training_tags)
     assert any(t.startswith("train/ind/") for t in training_tags)
+
+
+def wandb_records(run_dir: Path) -> list:
+    """The records of a W&B offline run file (``run-*.wandb``: a LevelDB-style log of
+    protobuf records in 32 KiB blocks, each chunk with a 7-byte header), read back here."""
+    from wandb.proto import wandb_internal_pb2
+
+    (path,) = (run_dir / "wandb").glob("offline-run-*/run-*.wandb")
+    data, block, pos = path.read_bytes(), 32768, 7  # after the file header ":W&B", magic, version
+    assert data[:4] == b":W&B"
+    payloads, pending = [], b""
+    while pos + 7 <= len(data):
+        left = block - pos % block
+        _, length, kind = struct.unpack("<IHB", data[pos : pos + 7]) if left >= 7 else (0, 0, 0)
+        if left < 7 or (length, kind) == (0, 0):
+            pos += left  # block padding
+            continue
+        chunk, pos = data[pos + 7 : pos + 7 + length], pos + 7 + length
+        pending = chunk if kind in (1, 2) else pending + chunk  # FULL, FIRST | MIDDLE, LAST
+        if kind in (1, 4):
+            payloads.append(pending)
+    records = []
+    for payload in payloads:
+        record = wandb_internal_pb2.Record()
+        record.ParseFromString(payload)
+        records.append(record)
+    return records
+
+
+def test_wandb_run_holds_each_sb3_point_once_and_coopt_against_its_iteration(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    folder = tmp_path / "run"
+    overrides = ["experiment=smoke", "iterations=1", "logger=wandb", "training.episode_steps=6"]
+    result = coopt(*overrides, f"hydra.run.dir={folder}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    records = wandb_records(folder)
+    kinds = [r.WhichOneof("record_type") for r in records]
+    history = [
+        {
+            item.key or "/".join(item.nested_key): json.loads(item.value_json)
+            for item in r.history.item
+        }
+        for r, kind in zip(records, kinds, strict=True)
+        if kind == "history"
+    ]
+    # coopt/*: one row per body (3), plotted against coopt/iteration
+    coopt_rows = [h for h in history if "coopt/fitness" in h]
+    assert [h["coopt/iteration"] for h in coopt_rows] == [0, 1, 2]
+    rows = table(folder / "iterations.csv")
+    assert [h["coopt/fitness"] for h in coopt_rows] == pytest.approx(
+        [float(r["fitness"]) for r in rows]
+    )
+    metrics = {
+        r.metric.glob_name or r.metric.name: r.metric.step_metric
+        for r in records
+        if r.HasField("metric")
+    }
+    assert metrics.get("coopt/*") == "coopt/iteration"
+    # SB3's points: as many as the one TensorBoard writer of the run wrote, not one copy per body
+    (events,) = (folder / "tensorboard").glob("dual_sac/events.out.tfevents.*")
+    written = EventAccumulator(str(events)).Reload()
+    tags = [t for t in written.Tags()["scalars"] if t.startswith("train/pop/")]
+    assert tags
+    for tag in tags:
+        points = [e.value for e in written.Scalars(tag)]
+        assert len(points) >= 2  # one dump per body at least for two bodies
+        synced = [h[tag] for h in history if tag in h]
+        assert synced == pytest.approx(points), tag
+    (run,) = [r.run for r in records if r.HasField("run")]
+    assert run.display_name == ",".join(sorted(overrides))  # Hydra's override_dirname
+    (artifact,) = [r.artifact for r in records if r.HasField("artifact")]
+    assert {c.path for c in artifact.manifest.contents} == {"gait.json", "model.zip"}
 
 
 @pytest.mark.parametrize("experiment", ["smoke", "quick", "paper"])

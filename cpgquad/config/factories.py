@@ -14,6 +14,8 @@ from typing import Any, TypeVar
 
 import gymnasium as gym
 from hydra import compose
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cpgquad.agents import DualSACConfig, SACConfig
@@ -148,8 +150,19 @@ def make_tracker(cfg: DictConfig, run_dir: Path) -> NullTracker:
         return TensorBoardTracker(run_dir)
     if logger.kind == "wandb":
         config = OmegaConf.to_container(cfg, resolve=True)
-        return WandbTracker(run_dir, config, logger)  # type: ignore[arg-type]
+        return WandbTracker(run_dir, config, logger, *_wandb_name_and_group())  # type: ignore[arg-type]
     return NullTracker()
+
+
+def _wandb_name_and_group() -> tuple[str | None, str | None]:
+    """The job's overrides as its W&B run name (``optimizer=bo,seed=1``), and the multirun's
+    sweep folder as its group; (None, None) outside a Hydra job."""
+    if not HydraConfig.initialized():
+        return None, None
+    hydra = HydraConfig.get()
+    name = hydra.job.override_dirname or None
+    group = hydra.sweep.dir if hydra.mode == RunMode.MULTIRUN else None
+    return name, group
 
 
 # ---------------------------------------------------------------------- what the apps run

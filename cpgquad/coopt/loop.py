@@ -23,6 +23,8 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.logger import configure as configure_sb3_logger
 from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import DualSAC, DualSACConfig
@@ -102,6 +104,7 @@ class CoOptimization:
         )
         self.folder = RunFolder(self.run_dir)
         self.total = len(self.initial) + settings.iterations
+        self._sb3_logger: Logger | None = None
 
     # ------------------------------------------------------------------ pieces
     def _make_agent(self) -> DualSAC:
@@ -111,10 +114,17 @@ class CoOptimization:
             render_mode=None,
             **self.env_kwargs,
         )
-        tensorboard = str(self.run_dir / "tensorboard") if self.tracker.wants_tensorboard else None
-        return self.agent_config.build(
-            Monitor(env), seed=self.settings.seed, tensorboard_log=tensorboard
-        )
+        return self.agent_config.build(Monitor(env), seed=self.settings.seed)
+
+    def _training_logger(self) -> Logger | None:
+        """One SB3 TensorBoard logger for the whole run. Left to SB3, every ``learn()`` opens a
+        new writer, and W&B's TensorBoard sync then gets one copy of each point per body."""
+        if not self.tracker.wants_tensorboard:
+            return None
+        if self._sb3_logger is None:
+            folder = self.run_dir / "tensorboard" / "dual_sac"
+            self._sb3_logger = configure_sb3_logger(str(folder), ["tensorboard"])
+        return self._sb3_logger
 
     def _policy(self, network: str, record: list | None = None) -> Policy:
         def act(obs: np.ndarray) -> np.ndarray:
@@ -152,6 +162,8 @@ class CoOptimization:
         settings = self.settings
         self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
         self.agent.start_morphology(xi)
+        if (logger := self._training_logger()) is not None:
+            self.agent.set_logger(logger)
         episodes = _EpisodeReturns()
         self.agent.learn(
             settings.training.steps_per_morphology,
@@ -194,6 +206,8 @@ class CoOptimization:
             finally:
                 self.evaluator.close()
                 self.agent.env.close()
+                if self._sb3_logger is not None:
+                    self._sb3_logger.close()
         finally:
             self.tracker.close()
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from cpgquad.coopt.run_folder import RunFolder
 from cpgquad.errors import ConfigError
 from cpgquad.morphology import Morphology
 
@@ -94,30 +95,58 @@ class TensorBoardTracker(NullTracker):
 
 
 class WandbTracker(NullTracker):
-    """A W&B run per job (offline unless told otherwise); ``config`` is the run's whole config."""
+    """A W&B run per job (offline unless told otherwise); ``config`` is the run's whole config.
+
+    ``coopt/*`` is plotted against ``coopt/iteration`` (``define_metric``: with TensorBoard
+    syncing on, W&B ignores ``step=``). ``name`` and ``group`` default to the run folder's name
+    and ``logger.group``; the apps pass the job's overrides and the multirun. When the run ends,
+    the last checkpoint's model and ``gait.json`` go up as one artifact.
+    """
 
     wants_tensorboard = True
 
-    def __init__(self, run_dir: Path, config: dict[str, Any], logger: LoggerConfig) -> None:
+    def __init__(
+        self,
+        run_dir: Path,
+        config: dict[str, Any],
+        logger: LoggerConfig,
+        name: str | None = None,
+        group: str | None = None,
+    ) -> None:
         super().__init__()
         import wandb
 
         self.wandb = wandb
+        self.run_dir = run_dir
         mode = logger.mode or os.environ.get("WANDB_MODE") or "offline"
         self.run = wandb.init(
             project=logger.project,
             entity=logger.entity,
-            group=logger.group,
-            name=run_dir.name,
+            group=logger.group or group,
+            name=name or run_dir.name,
             dir=str(run_dir),
             mode=mode,
             config=config,
             sync_tensorboard=True,
             reinit="finish_previous",
         )
+        self.run.define_metric("coopt/iteration")
+        self.run.define_metric("coopt/*", step_metric="coopt/iteration")
 
     def _log(self, metrics: dict[str, float], step: int) -> None:
-        self.run.log({f"coopt/{k}": v for k, v in metrics.items()}, step=step)
+        self.run.log({f"coopt/{k}": v for k, v in metrics.items()})  # holds coopt/iteration
 
     def close(self) -> None:
+        self._log_result()
         self.run.finish()  # without it, the next job of a multirun would reuse this run
+
+    def _log_result(self) -> None:
+        folder = RunFolder(self.run_dir)
+        latest = folder.latest_checkpoint()
+        files = [folder.gait_json, *([latest[0] / "model.zip"] if latest else [])]
+        files = [path for path in files if path.is_file()]
+        if files:
+            artifact = self.wandb.Artifact(f"coopt-{self.run.id}", type="model")
+            for path in files:
+                artifact.add_file(str(path))
+            self.run.log_artifact(artifact)
