@@ -36,6 +36,25 @@ torch_threads: 1
 resume: null                # a run folder to continue
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-coopt
+    template: |-
+      cpgquad-coopt: co-optimise the body (six scale factors) and the gait (four CPG phases) of
+      the four-servo quadruped, Algorithm 1 of Chen et al.: DualSAC trains on each body, a
+      searcher (GP-UCB by default) proposes the next body from pi_pop rollouts, and the run folder
+      collects iterations.csv, candidates.csv, gait.json, optuna.journal and checkpoints.
+      resume=<run folder> continues a stopped run.
+
+      Config groups (group=option): experiment (smoke, quick, paper), optimizer (bo, uniform, pso,
+      coadapt), logger (none, tensorboard, wandb), agent (dual_sac), cpg (paper, mg90s), env
+      (cpg), morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
+      submitit_local, slurm)
+
+      Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
+      returned objective). The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: outputs/coopt/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -13,6 +13,20 @@ out: arduino     # parent folder of the sketch folder
 name: null       # sketch name; null: the gait's name
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-export
+    template: |-
+      cpgquad-export: turn a gait (a gait.json, or a run folder holding one) into an Arduino
+      sketch for the ATmega328P and four MG90S servos: <out>/<name>/<name>.ino with its headers.
+      mode=playback loops the recorded cycle, mode=cpg runs the oscillators on the board. Gaits
+      the servos cannot follow are refused before anything is written.
+
+      Config groups (group=option): hardware (mg90s), robot (mg90s_pla)
+
+      Set any key as key=value. The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: .
   output_subdir: null

@@ -34,6 +34,22 @@ record_every: 8      # mini-steps per frame: N / 8 = 3 frames per cycle, 30 fps 
 torch_threads: 1     # mode=policy: intra-op threads of the network (1 suits shared machines)
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-gaits
+    template: |-
+      cpgquad-gaits: evaluate gaits on one body (Tables II-III, Fig. 8): the classical walk, trot
+      and pace, a PSO search over the four phases (mode=pso), or a trained policy or gait.json
+      (mode=policy). The run folder receives gaits.csv, contacts.csv, gait.json (the best gait)
+      and, with record=true, a GIF per gait.
+
+      Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
+      (pybullet), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm)
+
+      Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
+      returned objective). The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

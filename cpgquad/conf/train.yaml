@@ -24,6 +24,23 @@ torch_threads: 1         # intra-op threads; 1 avoids thread contention on share
                          # in parallel multiruns (null: torch's default, one per core)
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-train
+    template: |-
+      cpgquad-train: train one learner on one body (the runs of Fig. 7): DualSAC or SB3's SAC, on
+      the CPG env (4 phases per cycle) or the vanilla env (4 joint targets per physics step). The
+      run folder receives model.zip, episodes.csv, tensorboard/ and, with eval_freq and save_freq,
+      eval/ and checkpoints/.
+
+      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), cpg (paper, mg90s),
+      morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
+      submitit_local, slurm)
+
+      Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
+      returned objective). The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: outputs/train/${agent.name}_${env.kind}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -9,6 +9,18 @@ defaults:
 out: .
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-urdf
+    template: |-
+      cpgquad-urdf: write the URDF of one body (six morphology scale factors applied to the
+      nominal robot, eqs 1-10 of the paper) into out=<folder>; the file name depends on the body.
+
+      Config groups (group=option): morphology (nominal), sim (pybullet), robot (mg90s_pla)
+
+      Set any key as key=value. The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: .
   output_subdir: null
