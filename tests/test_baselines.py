@@ -56,18 +56,23 @@ def config(optimizer: str, *extra: str):
 
 
 def co_optimization(
-    optimizer: str, folder: Path, tracker: NullTracker | None = None
+    optimizer: str, folder: Path, tracker: NullTracker | None = None, resume: bool = False
 ) -> CoOptimization:
     return make_coopt(
-        config(optimizer), folder, log=lambda _: None, tracker=tracker or NullTracker()
+        config(optimizer),
+        folder,
+        log=lambda _: None,
+        tracker=tracker or NullTracker(),
+        resume=resume,
     )
 
 
 def tables(folder: Path) -> tuple[list[str], str, str]:
     iterations = (folder / "iterations.csv").read_text().splitlines()
     header = iterations[0].split(",")
-    wall = header.index("wall_time")
-    rows = [",".join(v for k, v in enumerate(r.split(",")) if k != wall) for r in iterations]
+    # the columns that measure time differ from run to run
+    timed = {k for k, name in enumerate(header) if name == "wall_time" or name.startswith("time_")}
+    rows = [",".join(v for k, v in enumerate(r.split(",")) if k not in timed) for r in iterations]
     return rows, (folder / "candidates.csv").read_text(), (folder / "gait.json").read_text()
 
 
@@ -110,7 +115,7 @@ def test_interrupted_then_resumed_ends_like_an_uninterrupted_run(
     with pytest.raises(Interrupted):
         co_optimization(optimizer, folder, tracker=StopAfter(1)).run()
     assert len((folder / "iterations.csv").read_text().splitlines()) == 1 + 2
-    co_optimization(optimizer, folder).run()
+    co_optimization(optimizer, folder, resume=True).run()
     assert tables(folder) == tables(reference)
     assert studies(folder) == studies(reference)
     assert sorted(studies(reference)) == SEARCHED  # one study per search, in the run folder
@@ -135,7 +140,7 @@ def test_pso_killed_in_mid_search_repeats_that_search_identically(uninterrupted,
     partial = studies(folder)["iteration-0002"]
     assert [state for state, *_ in partial] == [optuna.trial.TrialState.COMPLETE] * 3 + [
         optuna.trial.TrialState.RUNNING] * 3  # fmt: skip
-    co_optimization("pso", folder).run()
+    co_optimization("pso", folder, resume=True).run()
     assert tables(folder) == tables(reference)
     assert studies(folder) == studies(reference)
 

@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+import torch as th
 from hydra import compose, initialize_config_module
 from stable_baselines3 import SAC
 
@@ -70,7 +71,8 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         "save_freq=15",
     )
     assert result.returncode == 0, result.stderr
-    assert f"cpgquad-train: run folder {tmp_path}" in result.stdout
+    device = "cuda" if th.cuda.is_available() else "cpu"  # agent.device=auto
+    assert f"cpgquad-train: run folder {tmp_path}, device {device}" in result.stdout
     assert "Eval num_timesteps=15" in result.stdout  # progress rows by default (verbose=1)
     evaluations = np.load(tmp_path / "eval" / "evaluations.npz")
     assert evaluations["timesteps"].tolist() == [15, 30]
@@ -112,6 +114,7 @@ def test_run_folder_holds_model_episodes_and_tensorboard(tmp_path, agent, env, c
         ("agent=td3", "Could not find 'agent/td3'"),
         ("agent.gamma=abc", "could not be converted"),
         ("morphology.body_width=1.5", "body_width = 1.5 is outside its bounds"),
+        ("agent.device=gpu", "agent.device = 'gpu' is not allowed; choose auto, cpu, cuda"),
     ],
 )
 def test_bad_override_is_a_short_error_and_nonzero_exit(tmp_path, override, expected) -> None:

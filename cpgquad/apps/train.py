@@ -26,7 +26,7 @@ def main(cfg: DictConfig) -> float:
     """Train; returns the mean return of the last 10 episodes, for optimising sweepers."""
     run_dir, log = output_dir(), logging.getLogger("cpgquad.train")
     training = make_training(cfg)  # checks everything before any work starts
-    log.info(f"cpgquad-train: run folder {run_dir}")
+    log.info(f"cpgquad-train: run folder {run_dir}, device {training.agent.torch_device}")
     objective = training.run(run_dir)
     log.info(f"cpgquad-train: done, mean return of the last episodes {objective:.3f} ({run_dir})")
     return objective

@@ -23,11 +23,10 @@ action of the rollout as its phases, and its contact trace and video play those 
 
 from __future__ import annotations
 
-import csv
 import logging
 import time
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,6 +35,7 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
+from cpgquad.atomic import write_table
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
@@ -71,6 +71,7 @@ class PolicyConfig:
 
     path: str | None = None
     network: str = "individual"
+    trust: bool = False  # allow a zip whose pickled entries would run code on loading
 
 
 @dataclass
@@ -157,7 +158,7 @@ def _pso(
         }
         for t in result.trials
     ]
-    _write_csv(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
+    write_table(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
     return [GaitResult("pso", result.phases, result.evaluation, len(result.trials))]
 
 
@@ -167,7 +168,8 @@ def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morpho
         record = GaitRecord.load(path)
         evaluation = evaluate_gaits(evaluator, body, [record.phases], settings.steps)[0]
         return [GaitResult(record.name, record.phases, evaluation, source=str(path))]
-    model, network = _load_model(path, settings.torch_threads), settings.policy.network
+    model = _load_model(path, settings.torch_threads, settings.policy.trust)
+    network = settings.policy.network
     actions: list[np.ndarray] = []
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -181,32 +183,31 @@ def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morpho
     return [GaitResult("learned", phases, evaluation, source=str(path))]
 
 
-def _load_model(path: Path, threads: int):
+def _load_model(path: Path, threads: int, trust: bool):
     """A DualSAC (its zip holds ``pop_policy.pth``) or an SB3 SAC from ``path``, on the CPU
-    with ``threads`` torch threads."""
+    with ``threads`` torch threads, unpickling nothing from the zip unless ``trust``."""
     import torch as th
     from stable_baselines3 import SAC
 
-    from cpgquad.agents import DualSAC
+    from cpgquad.agents import DualSAC, ModelFileError, safe_load
 
     try:
         names = zipfile.ZipFile(path).namelist()
-    except zipfile.BadZipFile:
+    except (zipfile.BadZipFile, OSError):
         message = f"policy.path = {str(path)!r} is neither a model zip nor a gait.json"
         raise ConfigError(message) from None
-    cls = DualSAC if "pop_policy.pth" in names else SAC
     th.set_num_threads(threads)
-    model = cls.load(path, device="cpu")
+    try:
+        if "pop_policy.pth" in names:
+            model = DualSAC.load(path, device="cpu", trust=trust)
+        else:
+            model = safe_load(SAC, path, device="cpu", trust=trust)
+    except ModelFileError as err:
+        message = str(err).replace("trust=true", "policy.trust=true")
+        raise ModelFileError(f"policy.path: {message}") from None
     if model.action_space.shape != (4,) or model.observation_space.shape != (46,):
         raise ConfigError(f"policy.path = {str(path)!r} was not trained on env=cpg")
     return model
-
-
-def _write_csv(path: Path, columns: Sequence[str], rows: list[dict]) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def _trace_and_record(
@@ -283,11 +284,11 @@ class GaitExperiment:
             for r in results
         ]  # fmt: skip
         contacts = _trace_and_record(settings, env_kwargs, results, run_dir)
-        _write_csv(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
+        write_table(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
         best = max(results, key=lambda r: r.evaluation.distance)
         GaitRecord.create(
             body, best.phases, cpg=env_kwargs["cpg"], name=best.name,
             metrics=best.evaluation.to_row(("distance", "energy", "return")),
         ).save(run_dir / "gait.json")  # fmt: skip
-        _write_csv(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
+        write_table(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
         return rows
