@@ -13,9 +13,14 @@ defaults:
 
 total_timesteps: 100000  # env steps (RL steps of the chosen env)
 seed: 0
-progress_bar: false
-verbose: 0
+progress_bar: false      # SB3's tqdm bar; off so that logs and multirun output stay readable
+verbose: 1               # SB3's progress rows (rollout/, train/) every log_interval episodes
 log_interval: 4          # episodes between SB3 log dumps (TensorBoard, stdout if verbose)
+eval_freq: 10000         # env steps between EvalCallback runs (eval/: evaluations.npz,
+                         # best_model.zip), as rl-zoo's --eval-freq; 0: no evaluation
+eval_episodes: 3         # deterministic episodes per evaluation (the reset seed varies the CPG start)
+save_freq: 0             # env steps between CheckpointCallback saves into checkpoints/ (rl-zoo's
+                         # --save-freq); 0: only the final model.zip
 torch_threads: 1         # intra-op threads; 1 avoids thread contention on shared machines and
                          # in parallel multiruns (null: torch's default, one per core)
 evaluation_steps: 100    # env=cpg: RL steps of each of the 5 evaluation rollouts of the learned
@@ -23,6 +28,23 @@ evaluation_steps: 100    # env=cpg: RL steps of each of the 5 evaluation rollout
 gait_steps: 20           # RL steps whose circular mean of phases is the learned gait (as coopt)
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-train
+    template: |-
+      cpgquad-train: train one learner on one body (the runs of Fig. 7): DualSAC or SB3's SAC, on
+      the CPG env (4 phases per cycle) or the vanilla env (4 joint targets per physics step). The
+      run folder receives model.zip, episodes.csv, tensorboard/ and, with eval_freq and save_freq,
+      eval/ and checkpoints/.
+
+      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), cpg (paper, mg90s),
+      morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
+      submitit_local, slurm)
+
+      Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
+      returned objective). The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: outputs/train/${agent.name}_${env.kind}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
