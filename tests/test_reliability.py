@@ -8,7 +8,9 @@ import json
 import os
 import pickle
 import shutil
+import signal
 import stat
+import subprocess
 import time
 import zipfile
 from collections.abc import Callable
@@ -16,12 +18,15 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import optuna
 import psutil
 import pybullet as pb
 import pytest
 import torch as th
 import xmltodict
 from hydra import compose, initialize_config_module
+from optuna.storages import JournalStorage
+from optuna.storages.journal import JournalFileBackend
 from stable_baselines3 import SAC
 
 import cpgquad.urdf as urdf_module
@@ -43,6 +48,7 @@ from cpgquad.coopt import (
     is_slurm_requeue,
 )
 from cpgquad.coopt.job import resume_changes
+from cpgquad.coopt.loop import Stopped
 from cpgquad.envs import QuadrupedEnv, SimParams
 from cpgquad.envs.quadruped import RESET_WORLD_EVERY
 from cpgquad.errors import ConfigError
@@ -514,3 +520,84 @@ def test_damage_the_checkpoint_cannot_undo_is_refused_naming_the_file(
     with pytest.raises(ConfigError, match=names) as info:
         smoke_run(run_copy, resume=True).run()
     assert "\n" not in str(info.value)
+
+
+# ---------------------------------------------------------------------- kills and signals
+def app(*args: str, cwd: Path) -> subprocess.Popen:
+    script = shutil.which("cpgquad-coopt")
+    assert script, "the console script cpgquad-coopt is not installed"
+    return subprocess.Popen(
+        [script, "experiment=smoke", "iterations=1", *args],
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def wait_for(path: Path, process: subprocess.Popen, text: str = "") -> None:
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and process.poll() is None:
+        if path.exists() and text in path.read_text():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"{path} never held {text!r} (exit {process.poll()})")
+
+
+def test_kill_9_before_the_first_checkpoint_resumes_to_identical_results(finished_run, tmp_path):
+    folder = tmp_path / "run"
+    process = app(f"hydra.run.dir={folder}", cwd=tmp_path)
+    wait_for(folder / "job.json", process)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (folder / "checkpoints" / "latest.json").exists(), "killed too late"
+    lines: list[str] = []
+    smoke_run(folder, resume=True, log=lines.append).run()
+    assert any("no checkpoint yet: starting again at iteration 0" in line for line in lines)
+    assert outputs(folder) == outputs(finished_run)
+
+
+def test_sigterm_stops_after_the_current_write_with_one_line(finished_run, tmp_path):
+    folder = tmp_path / "run"
+    process = app(f"hydra.run.dir={folder}", cwd=tmp_path)
+    wait_for(folder / "checkpoints" / "latest.json", process, "iter-0000")
+    os.killpg(process.pid, signal.SIGTERM)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 130, stderr[-2000:]
+    assert stderr.strip().splitlines()[-1].startswith("cpgquad-coopt: stopped by SIGTERM")
+    assert "Traceback" not in stderr and f"resume={folder}" in stderr
+    smoke_run(folder, resume=True).run()
+    assert outputs(folder) == outputs(finished_run)
+
+
+def trials(folder: Path) -> dict:
+    storage = JournalStorage(JournalFileBackend(str(folder / "optuna.journal")))
+    return {
+        s.study_name: [
+            (t.state, t.params, t.values)
+            for t in optuna.load_study(study_name=s.study_name, storage=storage).trials
+        ]
+        for s in storage.get_all_studies()
+    }
+
+
+def test_a_kill_during_a_journal_append_resumes_to_identical_results(finished_run, tmp_path):
+    folder = tmp_path / "run"
+    run = smoke_run(folder)
+    evaluate, calls = run.evaluator.evaluate, []
+
+    def dies_in_the_search(policy, candidates, horizon=None):
+        calls.append(len(candidates))
+        if len(calls) == 6:  # iterations 0 and 1: body + gait each; then the search's second
+            raise Stopped("killed")
+        return evaluate(policy, candidates, horizon)
+
+    run.evaluator.evaluate = dies_in_the_search
+    with pytest.raises(Stopped):
+        run.run()
+    tear_last_line(folder / "optuna.journal")  # what kill -9 in mid-append leaves
+    lines: list[str] = []
+    smoke_run(folder, resume=True, log=lines.append).run()
+    assert outputs(folder) == outputs(finished_run)
+    assert trials(folder) == trials(finished_run)

@@ -12,10 +12,13 @@ as an uninterrupted one (same machine, same config).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -55,6 +58,10 @@ class _EpisodeReturns(BaseCallback):
         return True
 
 
+class Stopped(KeyboardInterrupt):
+    """The run was stopped by Ctrl-C or SIGTERM; the message says how to continue it."""
+
+
 class CoOptimization:
     """One run of Algorithm 1 in ``run_dir`` (fresh or resumed), from plain objects.
 
@@ -92,6 +99,8 @@ class CoOptimization:
         self.resume = resume
         self.job_extra = dict(job_extra or {})
         self._latest: tuple[Path, dict] | None = None  # the checkpoint a resume starts from
+        self._writing = False  # a checkpoint is being written: a stop signal waits for it
+        self._pending: int | None = None
         self.env_kwargs = dict(env_kwargs)
         sim = self.env_kwargs.setdefault("sim", SimParams())
         self.env_kwargs.setdefault("cpg", CPGParams(dt=sim.dt))  # the gait.json records it
@@ -160,6 +169,34 @@ class CoOptimization:
             for warning in folder.restore(self._latest):
                 self.log(f"warning: {warning}")
         folder.write_job(job)
+
+    @contextlib.contextmanager
+    def _stop_on_signals(self) -> Iterator[None]:
+        """Ctrl-C and SIGTERM raise :class:`Stopped`, but never while a checkpoint is written
+        (then right after it); only the main thread can take signals."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def stop(signum: int, _frame: Any) -> None:
+            if self._writing:
+                self._pending = signum
+            else:
+                self._stop(signum)
+
+        previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for number, handler in previous.items():
+                signal.signal(number, handler)
+
+    def _stop(self, signum: int) -> None:
+        done = self._latest[1]["completed_iterations"] if self._latest else 0
+        raise Stopped(
+            f"stopped by {signal.Signals(signum).name} with {done} iterations saved; "
+            f"continue with resume={self.run_dir}"
+        )
 
     # ------------------------------------------------------------------ pieces
     def _make_agent(self) -> DualSAC:
@@ -244,7 +281,7 @@ class CoOptimization:
     def run(self) -> list[dict]:
         """Run (or continue) the co-optimisation; returns the iteration rows."""
         try:
-            with self.folder.lock():
+            with self.folder.lock(), self._stop_on_signals():
                 self._claim()
                 if self.settings.torch_threads is not None:
                     th.set_num_threads(self.settings.torch_threads)
@@ -275,6 +312,18 @@ class CoOptimization:
 
     # ------------------------------------------------------------------ persistence
     def _checkpoint(
+        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
+    ) -> None:
+        self._writing = True
+        try:
+            self._write_checkpoint(iteration, rows, candidates, xi_new)
+            self._latest = self.folder.latest_checkpoint()
+        finally:
+            self._writing = False
+        if self._pending is not None:
+            self._stop(self._pending)
+
+    def _write_checkpoint(
         self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
     ) -> None:
         folder = self.folder.checkpoint_dir(iteration)
