@@ -39,7 +39,9 @@ from cpgquad.agents import (
     SACConfig,
     safe_load,
 )
+from cpgquad.apps.coopt import in_place
 from cpgquad.config import make_coopt, register_all
+from cpgquad.config.factories import hydra_files, restore_hydra_files
 from cpgquad.coopt import (
     RESUME_OVERRIDES,
     CoOptimization,
@@ -601,3 +603,27 @@ def test_a_kill_during_a_journal_append_resumes_to_identical_results(finished_ru
     smoke_run(folder, resume=True, log=lines.append).run()
     assert outputs(folder) == outputs(finished_run)
     assert trials(folder) == trials(finished_run)
+
+
+# ---------------------------------------------------------------------- the app around a run
+def test_resume_runs_in_the_run_folder_and_leaves_its_hydra_copy_alone(tmp_path):
+    args = [f"resume={tmp_path}", "iterations=3"]
+    assert in_place(args) == [
+        *args,
+        f"hydra.run.dir={tmp_path.resolve()}",
+        "hydra.output_subdir=null",
+    ]
+    assert in_place(["resume=/no/such/folder"]) == ["resume=/no/such/folder"]
+    assert in_place(["seed=1"]) == ["seed=1"]
+
+
+def test_a_refused_fresh_start_puts_the_runs_hydra_files_back(tmp_path):
+    hydra = tmp_path / ".hydra"
+    hydra.mkdir()
+    (hydra / "config.yaml").write_text("seed: 0\n")
+    (hydra / "overrides.yaml").write_text("[]\n")
+    record = {"config": {}, "hydra": hydra_files(tmp_path)}
+    (tmp_path / "job.json").write_text(json.dumps(record))
+    (hydra / "config.yaml").write_text("seed: 1\n")  # what Hydra writes for the refused start
+    restore_hydra_files(tmp_path)
+    assert (hydra / "config.yaml").read_text() == "seed: 0\n"
