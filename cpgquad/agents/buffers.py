@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -85,7 +86,7 @@ def load_filled(buffer: ReplayBuffer, path: str | os.PathLike) -> None:
         raise ConfigError(f"replay buffer file {str(path)!r} does not exist")
     try:
         data = np.load(path)
-    except (OSError, ValueError, EOFError) as err:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
         raise ConfigError(f"replay buffer file {str(path)!r} is unreadable ({err})") from None
     with data:
         targets = _arrays(buffer)
