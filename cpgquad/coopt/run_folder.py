@@ -10,14 +10,18 @@ Layout (one Hydra output folder per run)::
                             job id, and the overrides each resume applied
     .lock                   held (``flock``) by the one process running or resuming the run
     checkpoints/latest.json points at the last complete checkpoint
-    checkpoints/iter-NNNN/  model.zip, replay buffers, copies of the tables, gait.json and
-                            optuna.journal, and state.json (with every other file's checksum)
+    checkpoints/iter-NNNN/  model.zip, replay_buffers.json (the buffers' manifest), copies of
+                            the tables, gait.json and optuna.journal, and state.json (with
+                            every other file's checksum)
+    checkpoints/replay/     the replay buffers' append-only chunk log (pop/, ind/)
 
 Every file is replaced atomically, and the checkpoint pointer moves only after everything it
 points to is on disk, so a run killed at any moment resumes from its last completed iteration.
 The tables, ``gait.json`` and the journal in the run folder are copies of the checkpoint's:
 on resume (:meth:`RunFolder.restore`) the checkpoint's files are checked against their
 checksums, and a run-folder copy that differs from the checkpoint's is put back from it.
+Replay-buffer chunks are only ever added; those the latest manifest no longer lists are
+deleted once the pointer has moved past them.
 """
 
 from __future__ import annotations
@@ -26,15 +30,17 @@ import contextlib
 import csv
 import fcntl
 import hashlib
-import io
 import json
 import os
 import shutil
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-from cpgquad.atomic import atomic_write
+from cpgquad.agents.buffers import prune_log, read_manifest
+from cpgquad.agents.dual_sac import REPLAY_MANIFEST
+from cpgquad.atomic import atomic_write, write_table
 from cpgquad.coopt.requeue import JOB_FILE
+from cpgquad.coopt.timing import TIME_COLUMNS
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
@@ -47,7 +53,9 @@ ITERATION_COLUMNS = [
     "fitness",  # F(pi_pop, xi) after training, eq 30
     "episode_return",  # undiscounted return of that pi_pop rollout
     "distance",  # m covered in that rollout
-    "energy",  # sum of |theta|^2 over its mini-steps
+    "energy",  # sum of |theta|^2 over its mini-steps (the paper's term)
+    "mechanical_energy",  # J; the motors' sum |tau qd| dt over its physics steps
+    "cost_of_transport",  # mechanical_energy / (m g |distance|); inf if it did not move
     "training_return",  # mean return of the training episodes finished in this iteration
     "training_episodes",  # how many finished
     *PHASE_NAMES,  # phase_fl ... phase_hr: the gait pi_ind settles on (rad)
@@ -55,6 +63,7 @@ ITERATION_COLUMNS = [
     "best_candidate_fitness",  # the fitness of xi_new among them (nan if none)
     "timesteps",  # total RL steps collected so far
     "wall_time",  # s since the run started (excluding time before a resume)
+    *TIME_COLUMNS,  # time_<part>: s of this iteration spent in each part (coopt.timing)
 ]
 CANDIDATE_COLUMNS = [
     "iteration",  # the outer iteration whose search evaluated it
@@ -67,6 +76,8 @@ CANDIDATE_COLUMNS = [
     "energy",
     "steps",
     "fell",
+    "mechanical_energy",
+    "cost_of_transport",
 ]
 
 LATEST = "latest.json"
@@ -101,14 +112,6 @@ def _journal_is_whole(path: Path) -> bool:
     except ValueError:
         return False
     return True
-
-
-def _table(columns: Sequence[str], rows: Sequence[dict]) -> str:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
 
 
 def _read(path: Path) -> list[dict]:
@@ -191,12 +194,17 @@ class RunFolder:
         self, folder: Path, iterations: Sequence[dict], candidates: Sequence[dict]
     ) -> None:
         """Write both CSV tables (atomically) into the checkpoint ``folder``."""
-        atomic_write(folder / TABLES[1], _table(CANDIDATE_COLUMNS, candidates))
-        atomic_write(folder / TABLES[0], _table(ITERATION_COLUMNS, iterations))
+        write_table(folder / TABLES[1], CANDIDATE_COLUMNS, candidates)
+        write_table(folder / TABLES[0], ITERATION_COLUMNS, iterations)
 
     def read_tables(self, folder: Path) -> tuple[list[dict], list[dict]]:
         """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`)."""
         return _read(folder / TABLES[0]), _read(folder / TABLES[1])
+
+    @property
+    def replay_log(self) -> Path:
+        """Where the replay buffers' chunks go (shared by the checkpoints, append-only)."""
+        return self.checkpoints / "replay"
 
     def checkpoint_dir(self, iteration: int) -> Path:
         return self.checkpoints / f"iter-{iteration:04d}"
@@ -223,6 +231,8 @@ class RunFolder:
         for old in self.checkpoints.glob("iter-*"):
             if old.name != folder.name:
                 shutil.rmtree(old, ignore_errors=True)
+        if (folder / REPLAY_MANIFEST).exists():
+            prune_log(self.replay_log, read_manifest(folder / REPLAY_MANIFEST))
 
     def latest_checkpoint(self) -> tuple[Path, dict] | None:
         """(folder, state) of the last complete checkpoint, or None for a fresh run."""

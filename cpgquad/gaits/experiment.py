@@ -23,10 +23,10 @@ action of the rollout as its phases, and its contact trace and video play those 
 
 from __future__ import annotations
 
-import csv
+import logging
 import time
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +35,7 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
+from cpgquad.atomic import write_table
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
@@ -51,6 +52,7 @@ GAIT_COLUMNS = (
 CONTACT_COLUMNS = ("gait", "cycle", "mini_step", "time_s", *LEG_NAMES)
 PSO_TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, "distance", "energy", "return", "fell")
 MODES = ("classical", "pso", "policy")
+_LOGGER = logging.getLogger("cpgquad.gaits")
 
 
 @dataclass
@@ -145,6 +147,7 @@ def _pso(
         settings.pso.iterations,
         settings.pso.seed,
         initial,
+        log=_LOGGER.info,
     )
     rows = [
         {
@@ -155,7 +158,7 @@ def _pso(
         }
         for t in result.trials
     ]
-    _write_csv(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
+    write_table(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
     return [GaitResult("pso", result.phases, result.evaluation, len(result.trials))]
 
 
@@ -207,13 +210,6 @@ def _load_model(path: Path, threads: int, trust: bool):
     return model
 
 
-def _write_csv(path: Path, columns: Sequence[str], rows: list[dict]) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def _trace_and_record(
     settings: GaitsSettings,
     env_kwargs: Mapping[str, Any],
@@ -241,8 +237,10 @@ def _trace_and_record(
                     env, result.phases, settings.record_steps, seed=settings.seed,
                     frame_every=settings.record_every,
                 )  # fmt: skip
-                fps = 1.0 / (trace.dt * settings.record_every)
-                imageio.mimsave(run_dir / f"{result.name}.gif", video.frames, duration=1 / fps)
+                frame_ms = 1000.0 * trace.dt * settings.record_every  # imageio's GIF unit: ms
+                imageio.mimsave(
+                    run_dir / f"{result.name}.gif", video.frames, duration=frame_ms, loop=0
+                )
     finally:
         env.close()
     return rows
@@ -286,11 +284,11 @@ class GaitExperiment:
             for r in results
         ]  # fmt: skip
         contacts = _trace_and_record(settings, env_kwargs, results, run_dir)
-        _write_csv(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
+        write_table(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
         best = max(results, key=lambda r: r.evaluation.distance)
         GaitRecord.create(
             body, best.phases, cpg=env_kwargs["cpg"], name=best.name,
             metrics=best.evaluation.to_row(("distance", "energy", "return")),
         ).save(run_dir / "gait.json")  # fmt: skip
-        _write_csv(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
+        write_table(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
         return rows
