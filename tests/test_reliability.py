@@ -423,9 +423,10 @@ def outputs(folder: Path) -> dict[str, str]:
     """What a run shows: its tables (without wall time) and gait.json."""
     shown = {name: (folder / name).read_text() for name in ("candidates.csv", "gait.json")}
     lines = (folder / "iterations.csv").read_text().splitlines()
-    wall = lines[0].split(",").index("wall_time")
+    header = lines[0].split(",")
+    timed = {k for k, c in enumerate(header) if c == "wall_time" or c.startswith("time_")}
     shown["iterations.csv"] = "\n".join(
-        ",".join(v for k, v in enumerate(line.split(",")) if k != wall) for line in lines
+        ",".join(v for k, v in enumerate(line.split(",")) if k not in timed) for line in lines
     )
     return shown
 

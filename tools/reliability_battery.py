@@ -79,9 +79,13 @@ def shown(folder: Path) -> dict[str, str]:
         text = path.read_text() if path.exists() else ""
         if name == "iterations.csv" and text:
             lines = text.splitlines()
-            wall = lines[0].split(",").index("wall_time")
+            timed = {
+                k
+                for k, c in enumerate(lines[0].split(","))
+                if c == "wall_time" or c.startswith("time_")
+            }
             text = "\n".join(
-                ",".join(v for k, v in enumerate(r.split(",")) if k != wall) for r in lines
+                ",".join(v for k, v in enumerate(r.split(",")) if k not in timed) for r in lines
             )
         result[name] = text
     return result
