@@ -50,5 +50,5 @@ def test_help_describes_the_app_and_lists_exactly_its_groups(helps, app):
     assert set(listed) - {"hydra/launcher"} == used
     for group, options in listed.items():
         if not group.startswith("hydra/"):
-            for option in options.split(", "):
+            for option in filter(None, options.split(", ")):  # "()": the user brings one
                 assert (CONF / group / f"{option}.yaml").is_file(), (group, option)

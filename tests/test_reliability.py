@@ -486,9 +486,9 @@ REFUSED = [
     ("completed_iterations = 2", state_says("completed_iterations", 2), r"state\.json"),
     ("model.zip cut", lambda f: cut_in_half(checkpoint_of(f) / "model.zip"), r"model\.zip"),
     (
-        "a replay buffer cut",
-        lambda f: cut_in_half(next(checkpoint_of(f).glob("*.npz"))),
-        r"replay_buffer\.npz",
+        "a replay buffer chunk cut",
+        lambda f: cut_in_half(next((checkpoint_of(f).parent / "replay").rglob("*.npz"))),
+        r"replay chunk '.*/replay/(pop|ind)/.*\.npz' is unreadable",
     ),
     (
         "the checkpoint's table edited",
@@ -590,11 +590,11 @@ def test_a_kill_during_a_journal_append_resumes_to_identical_results(finished_ru
     run = smoke_run(folder)
     evaluate, calls = run.evaluator.evaluate, []
 
-    def dies_in_the_search(policy, candidates, horizon=None):
+    def dies_in_the_search(policy, candidates, horizon=None, seeds=None):
         calls.append(len(candidates))
         if len(calls) == 6:  # iterations 0 and 1: body + gait each; then the search's second
             raise Stopped("killed")
-        return evaluate(policy, candidates, horizon)
+        return evaluate(policy, candidates, horizon, seeds)
 
     run.evaluator.evaluate = dies_in_the_search
     with pytest.raises(Stopped):

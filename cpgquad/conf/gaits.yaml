@@ -46,7 +46,8 @@ hydra:
       and, with record=true, a GIF per gait.
 
       Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
-      (pybullet), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm)
+      (pybullet), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm), calibrated
+      () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:

@@ -36,9 +36,10 @@ hydra:
       run folder receives model.zip, episodes.csv, tensorboard/ and, with eval_freq and save_freq,
       eval/ and checkpoints/.
 
-      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), cpg (paper, mg90s),
-      morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
-      submitit_local, slurm)
+      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), cpg (paper,
+      mg90s), morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
+      submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate fit,
+      --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:
