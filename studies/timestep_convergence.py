@@ -1,16 +1,21 @@
 """Convergence of the 100-step distance in the physics step and the solver iterations.
 
     python studies/timestep_convergence.py [--steps 100] [--cpg paper] [--servo hobby]
-        [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--out table.md]
+        [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--seeds 1] [--out table.md]
 
 The RL step stays one CPG cycle of N mini-steps of dt = 1/240 s (eq 23); a setting ``SxI`` is
 S physics steps per mini-step (``sim.substeps``: physics dt = 1/(240 S) s) and I PyBullet
 solver iterations; ``SxI+`` is the same with every phase moved by 1e-6 rad, which shows how
 much a rollout's distance changes for a perturbation far below any physics error (the
-sensitivity floor of the comparison). Every rollout of one (CPG, body, gait) uses the same
-seed. A setting counts as converged for a rollout when its distance is within 5 % (or 1 cm)
-of the next finer setting's: the next larger S at the same I; for more iterations, the same S
-at the fewest iterations; for ``+``, the unperturbed setting.
+sensitivity floor of the comparison). With ``--seeds 1`` every rollout of one (CPG, body,
+gait) uses seed 0, and a setting counts as converged for a rollout when its distance is within
+5 % (or 1 cm) of the next finer setting's: the next larger S at the same I; for more
+iterations, the same S at the fewest iterations; for ``+``, the unperturbed setting.
+
+With ``--seeds K`` (K > 1) each cell is the mean +- sd over rollout seeds 0..K-1 (the seed sets
+the CPG's random start phases, as in the evaluation protocol), and the criterion is applied to
+the means: a chaotic rollout's single distance need not settle, its distribution must.
+Welch's t-test then says whether a mean difference beyond 5 % is resolved by the K seeds.
 """
 
 from __future__ import annotations
@@ -21,11 +26,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import SimParams
 from cpgquad.gaits import CLASSICAL_GAITS
-from cpgquad.gaits.search import evaluate_gaits
+from cpgquad.gaits.search import ConstantPhases
 from cpgquad.morphology import Morphology, RobotSpec
 from cpgquad.rollouts import CandidateEvaluator
 
@@ -50,10 +56,13 @@ def name(setting: Setting) -> str:
     return f"1/{240 * substeps} s, {iterations} it" + (", +1e-6 rad" if perturbed else "")
 
 
-def distances(steps: int, cpgs: list[str], servo: str, settings: list[Setting]) -> dict:
-    """``{(cpg, body, gait): {setting: distance in m}}``."""
+def distances(
+    steps: int, cpgs: list[str], servo: str, settings: list[Setting], seeds: int = 1
+) -> dict:
+    """``{(cpg, body, gait): {setting: distances in m, one per rollout seed 0..seeds-1}}``."""
     out: dict = {}
-    gaits = np.array(list(CLASSICAL_GAITS.values()))
+    gaits = np.repeat(np.array(list(CLASSICAL_GAITS.values())), seeds, axis=0)
+    rollout_seeds = list(range(seeds)) * len(CLASSICAL_GAITS)
     for cpg_name in cpgs:
         for setting in settings:
             substeps, iterations, perturbed = setting
@@ -67,10 +76,13 @@ def distances(steps: int, cpgs: list[str], servo: str, settings: list[Setting]) 
             start = time.perf_counter()
             with CandidateEvaluator(env_kwargs=kwargs, horizon=steps, seed=0) as evaluator:
                 for body_name, body in BODIES.items():
-                    results = evaluate_gaits(evaluator, body, phases, steps)
-                    for gait, result in zip(CLASSICAL_GAITS, results, strict=True):
+                    results = evaluator.evaluate(
+                        ConstantPhases(phases), [body] * len(phases), steps, rollout_seeds
+                    )
+                    for index, gait in enumerate(CLASSICAL_GAITS):
+                        rows = results[index * seeds : (index + 1) * seeds]
                         key = (cpg_name, body_name, gait)
-                        out.setdefault(key, {})[setting] = result.distance
+                        out.setdefault(key, {})[setting] = np.array([r.distance for r in rows])
             print(f"{cpg_name} {name(setting)}: {time.perf_counter() - start:.0f} s", flush=True)
     return out
 
@@ -91,8 +103,16 @@ def converged(coarse: float, fine: float) -> bool:
     return abs(coarse - fine) <= max(TOLERANCE * abs(fine), FLOOR)
 
 
+def cell(values: np.ndarray) -> str:
+    if len(values) == 1:
+        return f"{values[0]:.3f}"
+    return f"{values.mean():.3f} +- {values.std(ddof=1):.3f}"
+
+
 def table(results: dict, settings: list[Setting]) -> str:
     refs = {s: reference(s, settings) for s in settings}
+    seeds = len(next(iter(next(iter(results.values())).values())))
+    resolved = dict.fromkeys(settings, 0)
     lines = [
         "| CPG | body | gait | " + " | ".join(name(s) for s in settings) + " |",
         "| --- | --- | --- |" + " ---: |" * len(settings),
@@ -102,20 +122,28 @@ def table(results: dict, settings: list[Setting]) -> str:
         cells = []
         for setting in settings:
             ref = refs[setting]
-            ok = ref is None or converged(row[setting], row[ref])
+            ok = ref is None or converged(row[setting].mean(), row[ref].mean())
             within[setting] += ok
-            cells.append(f"{row[setting]:.3f}{'' if ok else ' *'}")
+            if not ok and seeds > 1:
+                p_value = stats.ttest_ind(row[setting], row[ref], equal_var=False).pvalue
+                resolved[setting] += p_value < 0.05
+            cells.append(f"{cell(row[setting])}{'' if ok else ' *'}")
         lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
+    what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {seeds} rollout seeds"
     lines += [
         "",
-        "Distance in m after the rollout; `*`: more than 5 % (and 1 cm) from its reference.",
+        f"Distance in m after {what}; `*`: more than 5 % (and 1 cm) from its reference.",
         "",
-        "| setting | compared with | rollouts within 5 % |",
-        "| --- | --- | ---: |",
+        "| setting | compared with | within 5 % |"
+        + (" beyond 5 % and p < 0.05 |" if seeds > 1 else ""),
+        "| --- | --- | ---: |" + (" ---: |" if seeds > 1 else ""),
     ]
     for setting, ref in refs.items():
         if ref is not None:
-            lines.append(f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |")
+            extra = f" {resolved[setting]} |" if seeds > 1 else ""
+            lines.append(
+                f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |{extra}"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -130,10 +158,11 @@ def main() -> None:
         default=["1x50", "2x50", "4x50", "5x50", "8x50", "10x50", "5x100", "5x50+"],
         help="SxI: S physics steps per mini-step, I solver iterations; + perturbs the phases",
     )
+    parser.add_argument("--seeds", type=int, default=1, help="rollout seeds 0..K-1 per cell")
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
     args = parser.parse_args()
     settings = [parse(s) for s in args.settings]
-    text = table(distances(args.steps, args.cpg, args.servo, settings), settings)
+    text = table(distances(args.steps, args.cpg, args.servo, settings, args.seeds), settings)
     print(text)
     if args.out is not None:
         args.out.write_text(text)

@@ -29,7 +29,20 @@ BODIES = {
     "hind_longer": [1.0, 1.0, 0.9, 1.0, 1.1, 1.0],
     "large_thin": [1.1, 1.1, 1.0, 0.9, 1.0, 0.9],
 }
-"""The co-optimisation's five hand-set bodies (``coopt.yaml``), by name."""
+"""The co-optimisation's five hand-set bodies (``coopt.yaml``), by name; any other body is
+given as its six factors, ``--bodies 1.0,0.9,1.1,1.0,1.2,0.9``."""
+
+
+def body_factors(body: str) -> list[float]:
+    """The six morphology factors of a body named in :data:`BODIES` or spelled as factors."""
+    if body in BODIES:
+        return BODIES[body]
+    factors = [float(v) for v in body.split(",")]
+    if len(factors) != 6:
+        raise SystemExit(f"body {body!r}: name one of {sorted(BODIES)} or give 6 factors")
+    return factors
+
+
 KEYS = ("agent", "body", "seed", "cpg")
 
 
@@ -41,7 +54,8 @@ def _setup(agent: str, cpg: str, body: str):
     from cpgquad.morphology import MORPHOLOGY_FIELDS
 
     register_all()
-    factors = [f"morphology.{n}={v}" for n, v in zip(MORPHOLOGY_FIELDS, BODIES[body], strict=True)]
+    values = zip(MORPHOLOGY_FIELDS, body_factors(body), strict=True)
+    factors = [f"morphology.{n}={v}" for n, v in values]
     with initialize_config_module("cpgquad.conf", version_base="1.3"):
         cfg = compose("train", overrides=[f"agent={agent}", f"cpg={cpg}", *factors])
     return OmegaConf.to_object(cfg.agent), env_kwargs_from_config(cfg)[1]
@@ -150,8 +164,12 @@ def main() -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     runner = sub.add_parser("run")
     runner.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
-    runner.add_argument("--bodies", nargs="+", default=["nominal", "front_longer", "small_thick"],
-                        choices=sorted(BODIES))  # fmt: skip
+    runner.add_argument(
+        "--bodies",
+        nargs="+",
+        default=["nominal", "front_longer", "small_thick"],
+        help=f"one of {', '.join(BODIES)}, or six comma-separated factors",
+    )
     runner.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     runner.add_argument("--cpg", default="mg90s")
     runner.add_argument("--steps", type=int, default=3000)
