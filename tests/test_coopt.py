@@ -6,13 +6,13 @@ import json
 import os
 import shutil
 import signal
-import struct
 import subprocess
 import time
 from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_module
+from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_coopt, register_all
 from cpgquad.gaits import GaitRecord
@@ -248,16 +248,28 @@ def test_submitit_local_multirun_completes(tmp_path):
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (["optimizer=annealing"], "Could not find 'optimizer/annealing'"),
+        (
+            ["optimizer=annealing"],
+            "Could not find 'optimizer/annealing'; choose one of: bo, coadapt, pso, uniform",
+        ),
         (["resume=/definitely/not/a/run"], "is not a cpgquad-coopt run folder"),
         (["iterations=-2"], "iterations = -2 must be a whole number >= 1"),
+        (
+            ["iterations=abc"],
+            "iterations = 'abc' is not allowed: Value 'abc' of type 'str' could not be "
+            "converted to Integer",
+        ),
+        (["evaluation.workers=two"], "evaluation.workers = 'two' is not allowed"),
+        (["evaluation.nokey=1"], "evaluation.nokey is not a config key; allowed here: horizon,"),
+        (["seed=["], "seed=[: no viable alternative at input '['"),
     ],
 )
 def test_bad_overrides_end_with_a_clear_error(tmp_path, args, fragment):
     result = coopt("experiment=smoke", *args, cwd=tmp_path)
-    assert result.returncode != 0
-    assert fragment in result.stderr
-    assert "Traceback" not in result.stderr
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()  # the promised one line, no traceback
+    assert line.startswith("cpgquad-coopt: error: ")
+    assert fragment in line
 
 
 @pytest.mark.parametrize(
@@ -329,33 +341,6 @@ def test_tensorboard_logger_writes_iteration_and_training_metrics(tmp_path):
     assert any(t.startswith("train/ind/") for t in training_tags)
 
 
-def wandb_records(run_dir: Path) -> list:
-    """The records of a W&B offline run file (``run-*.wandb``: a LevelDB-style log of
-    protobuf records in 32 KiB blocks, each chunk with a 7-byte header), read back here."""
-    from wandb.proto import wandb_internal_pb2
-
-    (path,) = (run_dir / "wandb").glob("offline-run-*/run-*.wandb")
-    data, block, pos = path.read_bytes(), 32768, 7  # after the file header ":W&B", magic, version
-    assert data[:4] == b":W&B"
-    payloads, pending = [], b""
-    while pos + 7 <= len(data):
-        left = block - pos % block
-        _, length, kind = struct.unpack("<IHB", data[pos : pos + 7]) if left >= 7 else (0, 0, 0)
-        if left < 7 or (length, kind) == (0, 0):
-            pos += left  # block padding
-            continue
-        chunk, pos = data[pos + 7 : pos + 7 + length], pos + 7 + length
-        pending = chunk if kind in (1, 2) else pending + chunk  # FULL, FIRST | MIDDLE, LAST
-        if kind in (1, 4):
-            payloads.append(pending)
-    records = []
-    for payload in payloads:
-        record = wandb_internal_pb2.Record()
-        record.ParseFromString(payload)
-        records.append(record)
-    return records
-
-
 def test_wandb_run_holds_each_sb3_point_once_and_coopt_against_its_iteration(tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -364,15 +349,7 @@ def test_wandb_run_holds_each_sb3_point_once_and_coopt_against_its_iteration(tmp
     result = coopt(*overrides, f"hydra.run.dir={folder}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     records = wandb_records(folder)
-    kinds = [r.WhichOneof("record_type") for r in records]
-    history = [
-        {
-            item.key or "/".join(item.nested_key): json.loads(item.value_json)
-            for item in r.history.item
-        }
-        for r, kind in zip(records, kinds, strict=True)
-        if kind == "history"
-    ]
+    history = wandb_history(records)
     # coopt/*: one row per body (3), plotted against coopt/iteration
     coopt_rows = [h for h in history if "coopt/fitness" in h]
     assert [h["coopt/iteration"] for h in coopt_rows] == [0, 1, 2]
@@ -398,8 +375,7 @@ def test_wandb_run_holds_each_sb3_point_once_and_coopt_against_its_iteration(tmp
         assert synced == pytest.approx(points), tag
     (run,) = [r.run for r in records if r.HasField("run")]
     assert run.display_name == ",".join(sorted(overrides))  # Hydra's override_dirname
-    (artifact,) = [r.artifact for r in records if r.HasField("artifact")]
-    assert {c.path for c in artifact.manifest.contents} == {"gait.json", "model.zip"}
+    assert wandb_artifact_files(records) == [{"gait.json", "model.zip"}]
 
 
 @pytest.mark.parametrize("experiment", ["smoke", "quick", "paper"])

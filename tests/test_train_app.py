@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import json
+import os
 import subprocess
 import sys
 
@@ -11,6 +13,8 @@ import pytest
 import torch as th
 from hydra import compose, initialize_config_module
 from stable_baselines3 import SAC
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.agents import DualSAC
 from cpgquad.config import register_all
@@ -31,9 +35,10 @@ TINY = [
 
 
 def run_app(*overrides: str) -> subprocess.CompletedProcess:
+    environment = {**os.environ, "WANDB_MODE": "offline", "WANDB_SILENT": "true"}
     return subprocess.run(
         [sys.executable, "-m", "cpgquad.apps.train", *overrides],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True, text=True, timeout=180, env=environment,
     )  # fmt: skip
 
 
@@ -125,3 +130,24 @@ def test_bad_override_is_a_short_error_and_nonzero_exit(tmp_path, override, expe
     assert expected in result.stderr
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "model.zip").exists()
+
+
+def test_wandb_run_holds_each_sb3_point_once_with_the_model_and_gait(tmp_path) -> None:
+    overrides = [*TINY, "agent.pop_buffer_size=500", "eval_freq=15", "eval_episodes=1"]
+    result = run_app(f"hydra.run.dir={tmp_path}", "logger=wandb", *overrides)
+    assert result.returncode == 0, result.stderr[-3000:]
+    records = wandb_records(tmp_path)
+    (run,) = [r.run for r in records if r.HasField("run")]
+    assert run.display_name == ",".join(sorted([*overrides, "logger=wandb"]))  # override_dirname
+    assert run.job_type == "train"
+    config = {item.key: json.loads(item.value_json) for item in run.config.update}  # resolved
+    assert config["total_timesteps"] == 3 * HORIZON and config["agent"]["name"] == "dual_sac"
+    assert wandb_artifact_files(records) == [{"model.zip", "gait.json"}]
+    history = wandb_history(records)
+    (events,) = tmp_path.glob("tensorboard/*/events.out.tfevents.*")  # one writer for the run
+    written = EventAccumulator(str(events)).Reload()
+    tags = written.Tags()["scalars"]
+    assert "eval/mean_reward" in tags and any(t.startswith("train/") for t in tags)
+    for tag in tags:
+        synced = [h[tag] for h in history if tag in h]
+        assert synced == pytest.approx([e.value for e in written.Scalars(tag)]), tag

@@ -9,6 +9,7 @@ defaults:
   - morphology: nominal
   - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
   - agent: dual_sac
+  - logger: none       # tensorboard/ is always written; wandb: also a W&B run syncing it
   - _self_
 
 total_timesteps: 100000  # env steps (RL steps of the chosen env)
@@ -34,12 +35,12 @@ hydra:
       cpgquad-train: train one learner on one body (the runs of Fig. 7): DualSAC or SB3's SAC, on
       the CPG env (4 phases per cycle) or the vanilla env (4 joint targets per physics step). The
       run folder receives model.zip, episodes.csv, tensorboard/ and, with eval_freq and save_freq,
-      eval/ and checkpoints/.
+      eval/ and checkpoints/; logger=wandb adds a W&B run (wandb/) with the model and gait.json.
 
-      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), cpg (paper,
-      mg90s), morphology (nominal), sim (pybullet), robot (mg90s_pla), hydra/launcher (joblib,
-      submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate fit,
-      --config-dir <run folder> calibrated=fit)
+      Config groups (group=option): agent (dual_sac, sac), env (cpg, vanilla), logger (none,
+      tensorboard, wandb), cpg (paper, mg90s), morphology (nominal), sim (pybullet), robot
+      (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option
+      ships: a cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:

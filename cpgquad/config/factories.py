@@ -23,7 +23,7 @@ from cpgquad.atomic import atomic_write
 from cpgquad.calibration import Calibration, CalibrationSettings, CalibrationTarget
 from cpgquad.config.schemas import ENV_KINDS
 from cpgquad.coopt import CoOptimization, CoOptSettings, NullTracker, RunFolder
-from cpgquad.coopt.tracking import LoggerConfig, TensorBoardTracker, WandbTracker
+from cpgquad.coopt.tracking import LoggerConfig, TensorBoardTracker, WandbRun, WandbTracker
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, PAPER_HORIZON, VANILLA_ENV_ID, SimParams
 from cpgquad.errors import ConfigError
@@ -146,7 +146,7 @@ def make_searcher(
 
 
 def make_tracker(cfg: DictConfig, run_dir: Path) -> NullTracker:
-    """The tracker ``cfg.logger`` asks for (W&B gets the whole resolved config)."""
+    """The co-optimisation tracker ``cfg.logger`` asks for (W&B gets the whole resolved config)."""
     logger: LoggerConfig = OmegaConf.to_object(cfg.logger)  # type: ignore[assignment]
     if logger.kind == "tensorboard":
         return TensorBoardTracker(run_dir)
@@ -154,6 +154,16 @@ def make_tracker(cfg: DictConfig, run_dir: Path) -> NullTracker:
         config = OmegaConf.to_container(cfg, resolve=True)
         return WandbTracker(run_dir, config, logger, *_wandb_name_and_group())  # type: ignore[arg-type]
     return NullTracker()
+
+
+def make_wandb_run(cfg: DictConfig, run_dir: Path, job_type: str) -> WandbRun | None:
+    """The W&B run of a ``job_type`` job in ``run_dir`` if ``cfg.logger`` is ``wandb``, else
+    None; named and grouped as :func:`make_tracker`'s, with the whole resolved config."""
+    logger: LoggerConfig = OmegaConf.to_object(cfg.logger)  # type: ignore[assignment]
+    if logger.kind != "wandb":
+        return None
+    config = OmegaConf.to_container(cfg, resolve=True)
+    return WandbRun(run_dir, config, logger, *_wandb_name_and_group(), job_type=job_type)  # type: ignore[arg-type]
 
 
 def _wandb_name_and_group() -> tuple[str | None, str | None]:

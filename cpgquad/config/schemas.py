@@ -118,9 +118,9 @@ CoOptConfig = mutable_schema(
 )
 """Root of ``coopt.yaml``: the shared groups, agent, optimizer, logger and the run's keys."""
 TrainConfig = mutable_schema(
-    TrainSettings, "TrainConfig", first=[_group("agent")], bases=(AppGroups,)
+    TrainSettings, "TrainConfig", first=[_group("agent"), _group("logger")], bases=(AppGroups,)
 )
-"""Root of ``train.yaml``: the shared groups, the agent, and the run's own keys."""
+"""Root of ``train.yaml``: the shared groups, the agent, the logger, and the run's own keys."""
 GaitsConfig = mutable_schema(GaitsSettings, "GaitsConfig", bases=(AppGroups,))
 """Root of ``gaits.yaml``: the shared groups and the run's own keys."""
 CalibrateConfig = mutable_schema(CalibrationSettings, "CalibrateConfig", bases=(AppGroups,))

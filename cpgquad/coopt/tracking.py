@@ -3,13 +3,15 @@
 Chosen by the ``logger`` config group. Per outer iteration the tracker gets the iteration row
 (xi, fitness, distance, energy, training return, ...) and the best fitness so far. SB3's own
 training metrics (``train/pop/*``, ``train/ind/*``) go to ``<run>/tensorboard`` whenever a
-tracker wants TensorBoard; W&B syncs them from there.
+tracker wants TensorBoard; W&B syncs them from there. :class:`WandbRun` is also the W&B run of
+the other apps (``cpgquad-train``, ...), which upload their results through it.
 """
 
 from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -94,13 +96,64 @@ class TensorBoardTracker(NullTracker):
         self.writer.close()
 
 
+class WandbRun:
+    """One W&B run of one job, in ``<run_dir>/wandb``, syncing ``<run_dir>/tensorboard``.
+
+    Offline unless ``logger.mode`` (else ``$WANDB_MODE``) says otherwise; ``config`` is the job's
+    resolved config. ``name`` defaults to the run folder's name, ``group`` to ``logger.group``
+    (which wins over the one passed); ``job_type`` (``coopt``, ``train``, ...) names the run's
+    artifacts. Start it before any TensorBoard writer opens, so the sync sees every writer.
+    """
+
+    def __init__(
+        self,
+        run_dir: Path,
+        config: dict[str, Any],
+        logger: LoggerConfig,
+        name: str | None = None,
+        group: str | None = None,
+        job_type: str = "coopt",
+    ) -> None:
+        import wandb
+
+        self.wandb = wandb
+        self.job_type = job_type
+        mode = logger.mode or os.environ.get("WANDB_MODE") or "offline"
+        self.run = wandb.init(
+            project=logger.project,
+            entity=logger.entity,
+            group=logger.group or group,
+            name=name or run_dir.name,
+            job_type=job_type,
+            dir=str(run_dir),
+            mode=mode,
+            config=config,
+            sync_tensorboard=True,
+            reinit="finish_previous",
+        )
+
+    def log_files(self, files: Iterable[Path], kind: str = "model") -> None:
+        """Upload those of ``files`` that exist as one artifact ``<job_type>-<run id>`` of type
+        ``kind`` (nothing if none exists)."""
+        present = [path for path in files if path.is_file()]
+        if present:
+            artifact = self.wandb.Artifact(f"{self.job_type}-{self.run.id}", type=kind)
+            for path in present:
+                artifact.add_file(str(path))
+            self.run.log_artifact(artifact)
+
+    def finish(self) -> None:
+        """End the run (without it, the next job of a multirun would reuse this run)."""
+        self.run.finish()
+
+
 class WandbTracker(NullTracker):
-    """A W&B run per job (offline unless told otherwise); ``config`` is the run's whole config.
+    """A co-optimisation's :class:`WandbRun`.
 
     ``coopt/*`` is plotted against ``coopt/iteration`` (``define_metric``: with TensorBoard
-    syncing on, W&B ignores ``step=``). ``name`` and ``group`` default to the run folder's name
-    and ``logger.group``; the apps pass the job's overrides and the multirun. When the run ends,
-    the last checkpoint's model and ``gait.json`` go up as one artifact.
+    syncing on, W&B ignores ``step=``); the apps pass the job's overrides as ``name`` and the
+    multirun as ``group``. When the run ends, the last checkpoint's model and ``gait.json`` go
+    up as one artifact.
     """
 
     wants_tensorboard = True
@@ -114,39 +167,16 @@ class WandbTracker(NullTracker):
         group: str | None = None,
     ) -> None:
         super().__init__()
-        import wandb
-
-        self.wandb = wandb
         self.run_dir = run_dir
-        mode = logger.mode or os.environ.get("WANDB_MODE") or "offline"
-        self.run = wandb.init(
-            project=logger.project,
-            entity=logger.entity,
-            group=logger.group or group,
-            name=name or run_dir.name,
-            dir=str(run_dir),
-            mode=mode,
-            config=config,
-            sync_tensorboard=True,
-            reinit="finish_previous",
-        )
-        self.run.define_metric("coopt/iteration")
-        self.run.define_metric("coopt/*", step_metric="coopt/iteration")
+        self.wandb_run = WandbRun(run_dir, config, logger, name, group, job_type="coopt")
+        self.wandb_run.run.define_metric("coopt/iteration")
+        self.wandb_run.run.define_metric("coopt/*", step_metric="coopt/iteration")
 
     def _log(self, metrics: dict[str, float], step: int) -> None:
-        self.run.log({f"coopt/{k}": v for k, v in metrics.items()})  # holds coopt/iteration
+        self.wandb_run.run.log({f"coopt/{k}": v for k, v in metrics.items()})  # has the iteration
 
     def close(self) -> None:
-        self._log_result()
-        self.run.finish()  # without it, the next job of a multirun would reuse this run
-
-    def _log_result(self) -> None:
         folder = RunFolder(self.run_dir)
         latest = folder.latest_checkpoint()
-        files = [folder.gait_json, *([latest[0] / "model.zip"] if latest else [])]
-        files = [path for path in files if path.is_file()]
-        if files:
-            artifact = self.wandb.Artifact(f"coopt-{self.run.id}", type="model")
-            for path in files:
-                artifact.add_file(str(path))
-            self.run.log_artifact(artifact)
+        self.wandb_run.log_files([folder.gait_json, *([latest[0] / "model.zip"] if latest else [])])
+        self.wandb_run.finish()
