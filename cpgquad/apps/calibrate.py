@@ -15,13 +15,14 @@ import hydra
 from omegaconf import DictConfig
 
 from cpgquad.apps import output_dir
-from cpgquad.apps.errors import report_bad_input
+from cpgquad.apps.errors import report_bad_input, report_bad_overrides
 from cpgquad.calibration import CALIBRATED
 from cpgquad.config import make_calibration, register_all
 
 register_all()
 
 
+@report_bad_overrides("cpgquad-calibrate")
 @hydra.main(version_base="1.3", config_path="../conf", config_name="calibrate")
 @report_bad_input("cpgquad-calibrate")
 def main(cfg: DictConfig) -> Path:

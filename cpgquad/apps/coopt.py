@@ -21,7 +21,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from cpgquad.apps import output_dir
-from cpgquad.apps.errors import report_bad_input
+from cpgquad.apps.errors import report_bad_input, report_bad_overrides
 from cpgquad.config import make_coopt, register_all, resumed_config
 from cpgquad.config.factories import hydra_files, restore_hydra_files
 from cpgquad.coopt.progress import summary_lines
@@ -37,6 +37,7 @@ def _cpg_choice(run_dir: Path) -> str | None:
     return OmegaConf.load(hydra_yaml).hydra.runtime.choices.get("cpg")
 
 
+@report_bad_overrides("cpgquad-coopt")
 @hydra.main(version_base="1.3", config_path="../conf", config_name="coopt")
 @report_bad_input("cpgquad-coopt")
 def task(cfg: DictConfig) -> float:

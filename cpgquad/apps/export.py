@@ -10,12 +10,13 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from cpgquad.apps.errors import report_bad_input
+from cpgquad.apps.errors import report_bad_input, report_bad_overrides
 from cpgquad.config import export_from_config, register_all
 
 register_all()
 
 
+@report_bad_overrides("cpgquad-export")
 @hydra.main(version_base="1.3", config_path="../conf", config_name="export")
 @report_bad_input("cpgquad-export")
 def main(cfg: DictConfig) -> Path:

@@ -15,12 +15,13 @@ import hydra
 from omegaconf import DictConfig
 
 from cpgquad.apps import output_dir
-from cpgquad.apps.errors import report_bad_input
+from cpgquad.apps.errors import report_bad_input, report_bad_overrides
 from cpgquad.config import make_gait_experiment, register_all
 
 register_all()
 
 
+@report_bad_overrides("cpgquad-gaits")
 @hydra.main(version_base="1.3", config_path="../conf", config_name="gaits")
 @report_bad_input("cpgquad-gaits")
 def main(cfg: DictConfig) -> float:
