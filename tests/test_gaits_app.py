@@ -159,3 +159,12 @@ def test_bad_mode_ends_the_program_with_status_2_and_no_results(tmp_path: Path) 
     assert "cpgquad-gaits: error:" in result.stderr and "mode" in result.stderr
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "gaits.csv").exists()
+
+
+def test_a_run_with_rollout_workers_prints_no_pybullet_banner(tmp_path: Path) -> None:
+    """PyBullet's C module prints its build time on import, once per process: here the app and
+    its rollout worker would print it twice. cpgquad imports it without."""
+    result = run_app(tmp_path, "gait=trot", "steps=3", "workers=2", "contact_cycles=1")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert (tmp_path / "gaits.csv").is_file()
+    assert (result.stdout + result.stderr).count("pybullet build time") == 0

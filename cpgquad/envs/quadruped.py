@@ -7,8 +7,8 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-import pybullet as pb
 
+from cpgquad.envs.bullet import pybullet as pb
 from cpgquad.envs.servo import ServoBank
 from cpgquad.envs.sim_params import SimParams
 from cpgquad.errors import ConfigError
