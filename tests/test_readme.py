@@ -143,8 +143,5 @@ def test_quick_start_prints_what_the_readme_says(tmp_path):
         timeout=300,
     )
     assert run.returncode == 0, run.stderr[-2000:]
-    banner, *expected = readme_block("quickstart-output").splitlines()
-    printed = run.stdout.splitlines()
-    # PyBullet's C banner: before Python's lines on a terminal, after them (or lost) in a pipe.
-    assert printed.count(banner) <= 1 and banner.startswith("pybullet build time:")
-    assert [line for line in printed if line != banner] == expected
+    assert run.stdout.splitlines() == readme_block("quickstart-output").splitlines()
+    assert "pybullet build time" not in run.stdout + run.stderr  # cpgquad imports it quietly
