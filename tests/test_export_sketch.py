@@ -6,6 +6,7 @@ Firmware behaviour (pulses in simavr) is tested in ``test_export_firmware.py``.
 from __future__ import annotations
 
 import math
+import os
 import re
 import subprocess
 import sys
@@ -13,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from wandb_offline import wandb_artifact_files, wandb_records
 
 from cpgquad.cpg import CPGParams
 from cpgquad.export import ExportError, HardwareCalibration, LegCalibration, export_sketch
@@ -34,6 +36,7 @@ def _export_app(*overrides: str, cwd: Path = REPO) -> subprocess.CompletedProces
         capture_output=True,
         text=True,
         check=False,
+        env={**os.environ, "WANDB_MODE": "offline", "WANDB_SILENT": "true"},
     )
 
 
@@ -66,6 +69,26 @@ def test_app_reads_a_run_folder_and_names_the_sketch_after_the_gait(tmp_path: Pa
     ino = Path(result.stdout.strip())
     assert ino.parent.parent == tmp_path / "out" and ino.stem == ino.parent.name
     assert re.fullmatch(r"walk_slow_cpg_[0-9a-f]{8}", ino.stem) and ino.is_file()
+
+
+@pytest.mark.parametrize("how", ["logger=wandb", "the run folder logged to W&B"])
+def test_sketch_is_a_wandb_artifact_beside_the_run_that_made_the_gait(how: str, tmp_path: Path):
+    run = tmp_path / "run"
+    _gait(name="walk_slow").save(run / "gait.json")
+    given = ["logger=wandb"] if how == "logger=wandb" else []
+    if not given:
+        (run / "wandb").mkdir()  # what logger=wandb leaves in a run folder
+        quiet = _export_app(f"source={run}", "mode=cpg", f"out={tmp_path / 'out'}", "logger=none")
+        assert quiet.returncode == 0, quiet.stderr
+        assert not list((run / "wandb").iterdir())  # logger=none: nothing goes to W&B
+    result = _export_app(f"source={run}", "mode=cpg", f"out={tmp_path / 'out'}", *given)
+    assert result.returncode == 0, result.stderr
+    ino = Path(result.stdout.strip())
+    records = wandb_records(run)
+    (wandb_run,) = [r.run for r in records if r.HasField("run")]
+    assert wandb_run.job_type == "export"
+    assert wandb_artifact_files(records) == [{p.name for p in ino.parent.iterdir()}]
+    assert f"sketch logged to W&B ({run / 'wandb'})" in result.stderr
 
 
 def test_default_names_keep_other_runs_gaits_and_modes_apart(tmp_path: Path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import logging
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 from PIL import Image
+from wandb_offline import wandb_artifact_files, wandb_records
 
 from cpgquad.config import make_gait_experiment, register_all
 from cpgquad.gaits import classical_gait
@@ -33,6 +35,7 @@ def run_app(tmp_path: Path, *overrides: str) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "cpgquad.apps.gaits", f"hydra.run.dir={tmp_path}", *overrides],
         capture_output=True, text=True, timeout=120,
+        env={**os.environ, "WANDB_MODE": "offline", "WANDB_SILENT": "true"},
     )  # fmt: skip
 
 
@@ -168,3 +171,17 @@ def test_a_run_with_rollout_workers_prints_no_pybullet_banner(tmp_path: Path) ->
     assert result.returncode == 0, result.stderr[-3000:]
     assert (tmp_path / "gaits.csv").is_file()
     assert (result.stdout + result.stderr).count("pybullet build time") == 0
+
+
+def test_wandb_run_uploads_the_results_and_the_recorded_gif(tmp_path: Path) -> None:
+    result = run_app(
+        tmp_path, "gait=trot", "steps=3", "workers=0", "record=true", "record_steps=2",
+        "contact_cycles=1", "logger=wandb",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    records = wandb_records(tmp_path)
+    (run,) = [r.run for r in records if r.HasField("run")]
+    assert run.job_type == "gaits"
+    files = {"gait.json", "gaits.csv", "contacts.csv", "trot.gif"}
+    assert files <= {p.name for p in tmp_path.iterdir()}
+    assert wandb_artifact_files(records) == [files]

@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from cpgquad.apps import output_dir
 from cpgquad.apps.errors import report_bad_input, report_bad_overrides
-from cpgquad.config import make_gait_experiment, register_all
+from cpgquad.config import make_gait_experiment, make_wandb_run, register_all
 
 register_all()
 
@@ -29,7 +29,15 @@ def main(cfg: DictConfig) -> float:
     run_dir, log = output_dir(), logging.getLogger("cpgquad.gaits")
     experiment = make_gait_experiment(cfg)  # checks everything before any work starts
     log.info(f"cpgquad-gaits: run folder {run_dir}")
-    rows = experiment.run(run_dir)
+    wandb_run = make_wandb_run(cfg, run_dir, "gaits")
+    try:
+        rows = experiment.run(run_dir)
+        if wandb_run is not None:  # the results and the recorded videos (record=true)
+            results = [run_dir / "gait.json", run_dir / "gaits.csv", run_dir / "contacts.csv"]
+            wandb_run.log_files([*results, *sorted(run_dir.glob("*.gif"))], kind="gaits")
+    finally:
+        if wandb_run is not None:
+            wandb_run.finish()
     for row in rows:
         log.info(
             f"{row['gait']:>8}: distance {row['distance']:+.3f} m, energy {row['energy']:.1f}, "

@@ -12,6 +12,7 @@ defaults:
   - env: cpg
   - morphology: nominal
   - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
+  - logger: none       # wandb: a W&B run with gait.json, gaits.csv and the GIFs as an artifact
   - _self_
 
 mode: classical      # classical | pso | policy
@@ -43,11 +44,12 @@ hydra:
       cpgquad-gaits: evaluate gaits on one body (Tables II-III, Fig. 8): the classical walk, trot
       and pace, a PSO search over the four phases (mode=pso), or a trained policy or gait.json
       (mode=policy). The run folder receives gaits.csv, contacts.csv, gait.json (the best gait)
-      and, with record=true, a GIF per gait.
+      and, with record=true, a GIF per gait; logger=wandb uploads them as a W&B artifact.
 
       Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
-      (pybullet), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm), calibrated
-      () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
+      (pybullet), robot (mg90s_pla), logger (none, tensorboard, wandb), hydra/launcher (joblib,
+      submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate fit,
+      --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:

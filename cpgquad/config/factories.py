@@ -156,11 +156,15 @@ def make_tracker(cfg: DictConfig, run_dir: Path) -> NullTracker:
     return NullTracker()
 
 
-def make_wandb_run(cfg: DictConfig, run_dir: Path, job_type: str) -> WandbRun | None:
-    """The W&B run of a ``job_type`` job in ``run_dir`` if ``cfg.logger`` is ``wandb``, else
-    None; named and grouped as :func:`make_tracker`'s, with the whole resolved config."""
-    logger: LoggerConfig = OmegaConf.to_object(cfg.logger)  # type: ignore[assignment]
-    if logger.kind != "wandb":
+def make_wandb_run(
+    cfg: DictConfig, run_dir: Path, job_type: str, logger: LoggerConfig | None = None
+) -> WandbRun | None:
+    """The W&B run of a ``job_type`` job in ``run_dir`` if ``logger`` (default: ``cfg.logger``)
+    is ``wandb``, else None; named and grouped as :func:`make_tracker`'s, with the whole
+    resolved config."""
+    if logger is None:
+        logger = OmegaConf.to_object(cfg.logger)  # type: ignore[assignment]
+    if logger.kind != "wandb":  # type: ignore[union-attr]
         return None
     config = OmegaConf.to_container(cfg, resolve=True)
     return WandbRun(run_dir, config, logger, *_wandb_name_and_group(), job_type=job_type)  # type: ignore[arg-type]

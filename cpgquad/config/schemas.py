@@ -121,8 +121,10 @@ TrainConfig = mutable_schema(
     TrainSettings, "TrainConfig", first=[_group("agent"), _group("logger")], bases=(AppGroups,)
 )
 """Root of ``train.yaml``: the shared groups, the agent, the logger, and the run's own keys."""
-GaitsConfig = mutable_schema(GaitsSettings, "GaitsConfig", bases=(AppGroups,))
-"""Root of ``gaits.yaml``: the shared groups and the run's own keys."""
+GaitsConfig = mutable_schema(
+    GaitsSettings, "GaitsConfig", first=[_group("logger")], bases=(AppGroups,)
+)
+"""Root of ``gaits.yaml``: the shared groups, the logger, and the run's own keys."""
 CalibrateConfig = mutable_schema(CalibrationSettings, "CalibrateConfig", bases=(AppGroups,))
 """Root of ``calibrate.yaml``: the shared groups (the start model) and the fit's keys."""
 
@@ -130,7 +132,7 @@ CalibrateConfig = mutable_schema(CalibrationSettings, "CalibrateConfig", bases=(
 @dataclass
 class ExportConfig:
     """Root of ``export.yaml``: ``source`` (gait.json or run folder), ``mode``, ``out`` folder,
-    sketch ``name``, and the hardware and robot groups."""
+    sketch ``name``, and the hardware, robot and logger groups."""
 
     source: str = MISSING
     mode: ExportMode = ExportMode.playback
@@ -138,6 +140,7 @@ class ExportConfig:
     name: str | None = None  # null: the gait's name
     hardware: HardwareCalibration = MISSING
     robot: RobotConfig = MISSING  # type: ignore[valid-type]
+    logger: LoggerConfig = MISSING
 
 
 def optimizer_schemas() -> dict[str, type]:
