@@ -1,8 +1,9 @@
 """Suite-wide set-up: tests that need the AVR toolchain say in one line what to install.
 
-Mark such a test (or module) ``@pytest.mark.avr_toolchain``. When a tool is missing, each marked
-test fails before its fixtures run, with :data:`AVR_HINT` as its whole report, instead of a
-``FileNotFoundError`` traceback from deep inside a fixture.
+Mark such a test (or module) ``@pytest.mark.avr_toolchain``. When a tool is missing, the marked
+tests are not run and the run says so once, at its end, in one line (:func:`avr_hint`, with the
+number of tests left out), and fails (exit status 1), also when nothing else was selected,
+instead of a ``FileNotFoundError`` traceback from deep inside a fixture for each test.
 """
 
 from __future__ import annotations
@@ -30,7 +31,27 @@ def avr_hint(missing: list[str]) -> str:
     )
 
 
-@pytest.hookimpl(tryfirst=True)
-def pytest_runtest_setup(item: pytest.Item) -> None:
-    if item.get_closest_marker("avr_toolchain") and (missing := missing_avr_tools()):
-        pytest.fail(avr_hint(missing), pytrace=False)
+NOT_RUN = pytest.StashKey[list]()
+"""The marked tests a run left out because the toolchain is missing (and which tools were)."""
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    marked = [item for item in items if item.get_closest_marker("avr_toolchain")]
+    missing = missing_avr_tools() if marked else []
+    config.stash[NOT_RUN] = [marked, missing] if missing else [[], []]
+    if missing:
+        items[:] = [item for item in items if not item.get_closest_marker("avr_toolchain")]
+        config.hook.pytest_deselected(items=marked)
+
+
+def pytest_terminal_summary(terminalreporter, config: pytest.Config) -> None:
+    marked, missing = config.stash.get(NOT_RUN, [[], []])
+    if marked:
+        line = f"{avr_hint(missing)}; {len(marked)} tests that need it did not run"
+        terminalreporter.write_line(line, red=True, bold=True)
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    marked, _ = session.config.stash.get(NOT_RUN, [[], []])
+    if marked and exitstatus in (pytest.ExitCode.OK, pytest.ExitCode.NO_TESTS_COLLECTED):
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

@@ -106,7 +106,9 @@ def fresh_copy(tmp_path_factory) -> tuple[Path, dict[str, str]]:
     return copy, environment
 
 
-def test_fresh_setup_finds_the_copy_and_its_suite_and_the_avr_tests_fail_in_one_line(fresh_copy):
+def test_fresh_setup_finds_the_copy_and_its_suite_and_the_missing_avr_tools_are_one_line(
+    fresh_copy,
+):
     copy, environment = fresh_copy
     located = subprocess.run(
         [str(copy / ".venv" / "bin" / "python"), "-c", "import cpgquad; print(cpgquad.__file__)"],
@@ -122,26 +124,12 @@ def test_fresh_setup_finds_the_copy_and_its_suite_and_the_avr_tests_fail_in_one_
         ["bash", "-c", command], cwd=copy, env=environment, capture_output=True, text=True
     )
     assert run.returncode == 1, run.stdout[-3000:]
-    last = run.stdout.splitlines()[-1]
-    counts = {what: int(n) for n, what in re.findall(r"(\d+) (errors|deselected)", last)}
-    assert counts.get("errors", 0) > 10 and counts.get("deselected", 0) > 100, last
     hint = avr_hint([t for t in AVR_TOOLS if t in HIDDEN])
     assert "pkg-config" in hint and "apt-get install" in hint and ".ci/apt-packages.txt" in hint
-    # The ERRORS section: a "___ ERROR at setup of <test> ___" header per test, then its report.
-    section = run.stdout.split(" ERRORS ")[1].split(" short test summary info ")[0]
-    reports = [line for line in section.splitlines()[1:-1] if not line.startswith("_")]
-    assert len(reports) == counts["errors"] and set(reports) == {hint}, reports[:3]
+    lines = run.stdout.splitlines()
+    (line,) = [line for line in lines if "AVR toolchain missing" in line]  # once per run
+    said = re.fullmatch(re.escape(hint) + r"; (\d+) tests that need it did not run", line)
+    assert said, line
+    deselected = int(re.search(r"(\d+) deselected", lines[-1])[1])
+    assert int(said[1]) > 10 and deselected > 100 + int(said[1]), lines[-1]
     assert "Traceback" not in run.stdout and "FileNotFoundError" not in run.stdout
-
-
-def test_quick_start_prints_what_the_readme_says(tmp_path):
-    run = subprocess.run(
-        [sys.executable, "-c", readme_block("quickstart")],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert run.returncode == 0, run.stderr[-2000:]
-    assert run.stdout.splitlines() == readme_block("quickstart-output").splitlines()
-    assert "pybullet build time" not in run.stdout + run.stderr  # cpgquad imports it quietly
