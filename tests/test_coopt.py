@@ -96,11 +96,11 @@ def test_smoke_run_writes_the_documented_files(smoke_run):
     assert len(record.joint_targets) == 24
     assert (smoke_run / ".hydra" / "config.yaml").is_file()
     pointer = json.loads((smoke_run / "checkpoints" / "latest.json").read_text())
-    assert pointer == {"folder": "iter-0005"}
+    assert pointer == {"folder": "iteration-0005"}
     assert sorted(p.name for p in (smoke_run / "checkpoints").iterdir()) == [
-        "iter-0005", "latest.json", "replay"]  # fmt: skip
+        "iteration-0005", "latest.json", "replay"]  # fmt: skip
     # the replay log holds exactly the chunks the last manifest lists
-    last = smoke_run / "checkpoints" / "iter-0005"
+    last = smoke_run / "checkpoints" / "iteration-0005"
     manifest = json.loads((last / "replay_buffers.json").read_text())
     listed = {
         (last / c["file"]).resolve()
@@ -194,7 +194,7 @@ def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):
     pointer = folder / "checkpoints" / "latest.json"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and process.poll() is None:
-        if pointer.exists() and "iter-0001" in pointer.read_text():
+        if pointer.exists() and "iteration-0001" in pointer.read_text():
             break
         time.sleep(0.01)
     os.killpg(process.pid, signal.SIGKILL)

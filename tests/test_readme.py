@@ -133,3 +133,16 @@ def test_fresh_setup_finds_the_copy_and_its_suite_and_the_missing_avr_tools_are_
     deselected = int(re.search(r"(\d+) deselected", lines[-1])[1])
     assert int(said[1]) > 10 and deselected > 100 + int(said[1]), lines[-1]
     assert "Traceback" not in run.stdout and "FileNotFoundError" not in run.stdout
+
+
+def test_quick_start_prints_what_the_readme_says(tmp_path):
+    run = subprocess.run(
+        [sys.executable, "-c", readme_block("quickstart")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.splitlines() == readme_block("quickstart-output").splitlines()
+    assert "pybullet build time" not in run.stdout + run.stderr  # cpgquad imports it quietly

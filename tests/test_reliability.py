@@ -4,6 +4,7 @@ resume after corruption or kill, bounded resources, one-line errors for bad inpu
 from __future__ import annotations
 
 import base64
+import csv
 import json
 import os
 import pickle
@@ -295,6 +296,21 @@ def test_job_json_records_the_configuration(finished_run):
     assert job["resumes"] == []
 
 
+def test_a_run_with_the_old_checkpoint_names_resumes_and_renames_as_it_goes(run_copy):
+    """Runs from before the iteration-NNNN naming hold iter-NNNN checkpoints (same 0-based
+    numbers): a resume reads them, and its next checkpoint is the only one left, named anew."""
+    checkpoints = run_copy / "checkpoints"
+    (new,) = checkpoints.glob("iteration-*")
+    assert new.name == "iteration-0002"  # 2 hand-set bodies + 1 searched one: iterations 0-2
+    new.rename(checkpoints / "iter-0002")
+    (checkpoints / "latest.json").write_text(json.dumps({"folder": "iter-0002"}))
+    smoke_run(run_copy, "iterations=2", resume=True).run()
+    rows = list(csv.DictReader((run_copy / "iterations.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3]
+    assert sorted(p.name for p in checkpoints.iterdir()) == [
+        "iteration-0003", "latest.json", "replay"]  # fmt: skip
+
+
 def test_a_fresh_run_refuses_a_folder_holding_a_run(run_copy):
     before = (run_copy / "job.json").read_text()
     with pytest.raises(ConfigError, match=rf"already holds a run.*resume={run_copy}"):
@@ -493,7 +509,7 @@ REFUSED = [
     (
         "the checkpoint's table edited",
         lambda f: edit_first_fitness(checkpoint_of(f) / "iterations.csv"),
-        r"iter-0002/iterations\.csv",
+        r"iteration-0002/iterations\.csv",
     ),
     ("latest.json garbage", lambda f: (f / "checkpoints/latest.json").write_text("{"), "latest"),
     ("job.json garbage", lambda f: (f / "job.json").write_text("[1"), r"job\.json"),
@@ -564,7 +580,7 @@ def test_kill_9_before_the_first_checkpoint_resumes_to_identical_results(finishe
 def test_sigterm_stops_after_the_current_write_with_one_line(finished_run, tmp_path):
     folder = tmp_path / "run"
     process = app(f"hydra.run.dir={folder}", cwd=tmp_path)
-    wait_for(folder / "checkpoints" / "latest.json", process, "iter-0000")
+    wait_for(folder / "checkpoints" / "latest.json", process, "iteration-0000")
     os.killpg(process.pid, signal.SIGTERM)
     _, stderr = process.communicate(timeout=300)
     assert process.returncode == 130, stderr[-2000:]

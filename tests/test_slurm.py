@@ -128,7 +128,8 @@ def test_requeued_job_resumes_in_its_run_folder_and_ends_like_an_uninterrupted_r
 
     def first_checkpoint() -> bool:
         pointers = list(sweeps.glob("*/0/checkpoints/latest.json"))
-        return process.poll() is not None or any("iter-0000" in p.read_text() for p in pointers)
+        started = any("iteration-0000" in p.read_text() for p in pointers)
+        return process.poll() is not None or started
 
     try:
         wait_for(first_checkpoint, "the first checkpoint")

@@ -98,9 +98,9 @@ def one_line(err: BaseException) -> bool:
 # ---------------------------------------------------------------------- kills
 KILL_MOMENTS = [
     ("job.json written (before the first checkpoint)", "job.json", ""),
-    ("first checkpoint published", "checkpoints/latest.json", "iter-0000"),
+    ("first checkpoint published", "checkpoints/latest.json", "iteration-0000"),
     ("search under way (journal exists)", "optuna.journal", ""),
-    ("second checkpoint published", "checkpoints/latest.json", "iter-0001"),
+    ("second checkpoint published", "checkpoints/latest.json", "iteration-0001"),
 ]
 
 
@@ -200,7 +200,7 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None]]] = [
     ("journal garbage line", _append("optuna.journal", "not json\n")),
     ("stale journal lock", lambda f: os.symlink("x", f / "optuna.journal.lock")),
     ("stale .tmp files", lambda f: (f / ".gait.json.abc.tmp").write_text("{")),
-    ("stale checkpoint folder", lambda f: (f / "checkpoints/iter-0099").mkdir()),
+    ("stale checkpoint folder", lambda f: (f / "checkpoints/iteration-0099").mkdir()),
     ("state completed_iterations=99", _state("completed_iterations", 99)),
     ("state completed_iterations=1", _state("completed_iterations", 1)),
     ("state completed_iterations='x'", _state("completed_iterations", "x")),
@@ -210,7 +210,7 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None]]] = [
     ("latest.json garbage", lambda f: (f / "checkpoints/latest.json").write_text("{")),
     (
         "latest.json names a missing folder",
-        lambda f: (f / "checkpoints/latest.json").write_text('{"folder": "iter-0042"}'),
+        lambda f: (f / "checkpoints/latest.json").write_text('{"folder": "iteration-0042"}'),
     ),
     ("model.zip cut", lambda f: _cut(_latest(f) / "model.zip")),
     ("model.zip removed", lambda f: (_latest(f) / "model.zip").unlink()),

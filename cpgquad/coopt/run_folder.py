@@ -10,10 +10,16 @@ Layout (one Hydra output folder per run)::
                             job id, and the overrides each resume applied
     .lock                   held (``flock``) by the one process running or resuming the run
     checkpoints/latest.json points at the last complete checkpoint
-    checkpoints/iter-NNNN/  model.zip, replay_buffers.json (the buffers' manifest), copies of
-                            the tables, gait.json and optuna.journal, and state.json (with
-                            every other file's checksum)
+    checkpoints/iteration-NNNN/  model.zip, replay_buffers.json (the buffers' manifest),
+                            copies of the tables, gait.json and optuna.journal, and
+                            state.json (with every other file's checksum)
     checkpoints/replay/     the replay buffers' append-only chunk log (pop/, ind/)
+
+Iterations are numbered from 0 everywhere a user sees them: the ``iteration`` column, the
+checkpoint folders ``iteration-NNNN`` (the iteration they complete), the Optuna studies
+``iteration-NNNN`` and the progress line ``iteration N (k/total)``. Runs written before this
+naming have ``iter-NNNN`` checkpoints (same numbers): they resume as they are, and their next
+checkpoint is the first ``iteration-NNNN``.
 
 Every file is replaced atomically, and the checkpoint pointer moves only after everything it
 points to is on disk, so a run killed at any moment resumes from its last completed iteration.
@@ -84,6 +90,8 @@ LATEST = "latest.json"
 LOCK = ".lock"
 STATE = "state.json"
 TABLES = ("iterations.csv", "candidates.csv")
+CHECKPOINT_PREFIXES = ("iteration-", "iter-")
+"""Checkpoint folder names: ``iteration-NNNN``, and ``iter-NNNN`` of runs from before it."""
 PUBLISHED = (*TABLES, "gait.json")
 """Files a checkpoint holds and the run folder shows a copy of."""
 
@@ -207,7 +215,16 @@ class RunFolder:
         return self.checkpoints / "replay"
 
     def checkpoint_dir(self, iteration: int) -> Path:
-        return self.checkpoints / f"iter-{iteration:04d}"
+        """Where the checkpoint completing 0-based ``iteration`` goes: ``iteration-NNNN``."""
+        return self.checkpoints / f"{CHECKPOINT_PREFIXES[0]}{iteration:04d}"
+
+    def _checkpoint_folders(self) -> list[Path]:
+        """Every checkpoint folder, of either naming."""
+        return [
+            folder
+            for prefix in CHECKPOINT_PREFIXES
+            for folder in self.checkpoints.glob(f"{prefix}[0-9]*")
+        ]
 
     def commit_checkpoint(self, iteration: int, state: dict) -> None:
         """Publish ``checkpoint_dir(iteration)`` (already filled) as the latest; drop older ones.
@@ -228,7 +245,7 @@ class RunFolder:
         atomic_write(self.checkpoints / LATEST, json.dumps({"folder": folder.name}))
         for name in PUBLISHED:
             _copy(folder / name, self.root / name)
-        for old in self.checkpoints.glob("iter-*"):
+        for old in self._checkpoint_folders():
             if old.name != folder.name:
                 shutil.rmtree(old, ignore_errors=True)
         if (folder / REPLAY_MANIFEST).exists():
@@ -263,7 +280,7 @@ class RunFolder:
             latest = json.loads(pointer.read_text())["folder"] if pointer.exists() else None
         except (OSError, ValueError, KeyError, TypeError):
             return  # latest_checkpoint names the damage; nothing is removed on a guess
-        for folder in self.checkpoints.glob("iter-*"):
+        for folder in self._checkpoint_folders():
             if folder.name != latest:
                 shutil.rmtree(folder, ignore_errors=True)
 
@@ -288,7 +305,7 @@ class RunFolder:
             not isinstance(completed, int)
             or not isinstance(total, int)
             or not 1 <= completed <= total
-            or folder.name != self.checkpoint_dir(completed - 1).name
+            or folder.name not in {f"{p}{completed - 1:04d}" for p in CHECKPOINT_PREFIXES}
         ):
             raise ConfigError(
                 f"{state_file!r}: completed_iterations = {completed!r} does not fit "
