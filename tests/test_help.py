@@ -24,7 +24,7 @@ def _help(app: str) -> str:
         timeout=300,
     )
     assert run.returncode == 0, run.stderr[-2000:]
-    return run.stdout[run.stdout.index(f"cpgquad-{app}:") :]  # after PyBullet's banner
+    return run.stdout[run.stdout.index(f"cpgquad-{app}:") :]  # the help text on
 
 
 @pytest.fixture(scope="module")
