@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 from PIL import Image
-from wandb_offline import wandb_artifact_files, wandb_records
+from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_gait_experiment, register_all
 from cpgquad.gaits import classical_gait
@@ -185,3 +185,11 @@ def test_wandb_run_uploads_the_results_and_the_recorded_gif(tmp_path: Path) -> N
     files = {"gait.json", "gaits.csv", "contacts.csv", "trot.gif"}
     assert files <= {p.name for p in tmp_path.iterdir()}
     assert wandb_artifact_files(records) == [files]
+    (video,) = [
+        {key.rsplit("/", 1)[1]: value for key, value in h.items() if key.startswith("video/trot/")}
+        for h in wandb_history(records)
+        if "video/trot/_type" in h
+    ]  # the GIF in the run's media panel, byte for byte
+    assert video["_type"] == "video-file" and video["path"].endswith(".gif")
+    (run_files,) = tmp_path.glob("wandb/offline-run-*/files")
+    assert (run_files / video["path"]).read_bytes() == (tmp_path / "trot.gif").read_bytes()

@@ -34,7 +34,9 @@ def main(cfg: DictConfig) -> float:
         rows = experiment.run(run_dir)
         if wandb_run is not None:  # the results and the recorded videos (record=true)
             results = [run_dir / "gait.json", run_dir / "gaits.csv", run_dir / "contacts.csv"]
-            wandb_run.log_files([*results, *sorted(run_dir.glob("*.gif"))], kind="gaits")
+            videos = sorted(run_dir.glob("*.gif"))
+            wandb_run.log_videos(videos)
+            wandb_run.log_files([*results, *videos], kind="gaits")
     finally:
         if wandb_run is not None:
             wandb_run.finish()

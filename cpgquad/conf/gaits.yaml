@@ -12,7 +12,7 @@ defaults:
   - env: cpg
   - morphology: nominal
   - calibrated: null   # a cpgquad-calibrate fit (conf/calibrated/, or --config-dir <run> calibrated=fit)
-  - logger: none       # wandb: a W&B run with gait.json, gaits.csv and the GIFs as an artifact
+  - logger: none       # wandb: a W&B run: the GIFs as videos, them and the tables as an artifact
   - _self_
 
 mode: classical      # classical | pso | policy

@@ -142,6 +142,12 @@ class WandbRun:
                 artifact.add_file(str(path))
             self.run.log_artifact(artifact)
 
+    def log_videos(self, files: Iterable[Path]) -> None:
+        """Show each video file (GIF) in the run's media panel as ``video/<file stem>``."""
+        videos = {f"video/{path.stem}": self.wandb.Video(str(path)) for path in files}
+        if videos:
+            self.run.log(videos)
+
     def finish(self) -> None:
         """End the run (without it, the next job of a multirun would reuse this run)."""
         self.run.finish()
