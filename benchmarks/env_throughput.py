@@ -1,15 +1,21 @@
-"""CPG-env throughput against raw PyBullet stepping, side by side in one process.
+"""CPG-env throughput against its floor, side by side in one process, per physics step.
 
-Both sides load the same URDF and send the same motor commands (one CPG cycle of trot targets,
-replayed): the raw side calls only ``setJointMotorControl2`` x 4 and ``stepSimulation``; the env
-side runs ``gym.make("cpgquad/QuadrupedCPG-v0")`` as a user would. A third loop adds the state
-reads the observation needs to the raw loop, to show where the overhead goes.
+All three loops run the same robot in the same world (a fresh :class:`QuadrupedEnv` each, reset
+with the same seed) through the same mini-step joint targets (the CPG env's own, recorded):
+
+- raw: only ``setJointMotorControlArray`` + ``stepSimulation`` per physics step, replaying
+  the motor commands the floor loop sent (so the robot moves exactly as there);
+- floor: what the env cannot do without, per physics step: the servo model's command
+  (:class:`~cpgquad.envs.servo.ServoBank`: the hobby servo takes a new setpoint once per
+  20 ms frame and turns the joint state into speeds and torque limits every step), the motor
+  command, ``stepSimulation`` and the joint-state read; per mini-step the base reads eq 24's
+  observation needs (position/orientation, velocity, Euler angles);
+- env: ``gym.make("cpgquad/QuadrupedCPG-v0")`` stepped with trot phases, as a user would.
 
     python benchmarks/env_throughput.py [--cycles 200] [--rounds 5]
 
-The env's floor is the third loop: raw stepping plus the state reads the observation needs
-(the env cannot observe less). The last line is env mini-steps/s ÷ that floor's steps/s
-(median over interleaved rounds); env ÷ raw stepping alone is printed before it as context.
+Rounds are interleaved; the figures are medians. Env ÷ raw stepping alone is printed as
+context, and the last line is env physics steps/s ÷ the floor's (target >= 0.95).
 """
 
 from __future__ import annotations
@@ -17,64 +23,102 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
 import pybullet as pb
 
 import cpgquad
+from cpgquad.envs import QuadrupedEnv, SimParams
+from cpgquad.envs.servo import ServoBank
 from cpgquad.gaits import CLASSICAL_GAITS
-from cpgquad.urdf import write_urdf
+
+_JOINTS = [0, 1, 2, 3]
+_UNIT_GAINS = [1.0] * 4
 
 
-def raw_client(robot: cpgquad.RobotSpec, sim) -> tuple[int, int]:
-    client = pb.connect(pb.DIRECT)
-    pb.setPhysicsEngineParameter(fixedTimeStep=sim.dt, physicsClientId=client)
-    pb.setGravity(0, 0, sim.gravity, physicsClientId=client)
-    plane = pb.createMultiBody(
-        0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client
-    )
-    body = pb.loadURDF(
-        str(write_urdf(cpgquad.Morphology.nominal(), robot)),
-        (0, 0, 0.0695),
-        flags=pb.URDF_USE_INERTIA_FROM_FILE,
-        physicsClientId=client,
-    )
-    for b, link in ((plane, -1), (body, -1), (body, 0), (body, 1), (body, 2), (body, 3)):
-        pb.changeDynamics(b, link, lateralFriction=sim.lateral_friction, physicsClientId=client)
-    return client, body
+@dataclass(frozen=True)
+class FloorRates:
+    """Mini-steps per second of the raw loop and of the floor loop (same targets, same robot)."""
+
+    raw: float
+    floor: float
 
 
-def raw_rate(targets: np.ndarray, robot, sim, read_state: bool) -> float:
-    client, body = raw_client(robot, sim)
-    joints = [0, 1, 2, 3]
+def _world(robot: cpgquad.RobotSpec, sim: SimParams) -> QuadrupedEnv:
+    """The env's own world and robot, reset as the env's first episode is."""
+    env = QuadrupedEnv(robot=robot, sim=sim)
+    env.reset(seed=0)
+    return env
+
+
+def floor_rates(targets: np.ndarray, robot: cpgquad.RobotSpec, sim: SimParams) -> FloorRates:
+    """Time the floor loop through ``targets`` (one row per mini-step), then raw stepping alone.
+
+    Rates are mini-steps (``sim.substeps`` physics steps each) per second.
+    """
     rows = targets.tolist()
+    servos = ServoBank(robot, sim.dt, sim.physics_dt, sim.position_gain, sim.velocity_gain)
+    world = _world(robot, sim)
+    client, body = world.client, world.robot_id
+    commands = []
+    states = pb.getJointStates(body, _JOINTS, physicsClientId=client)
+    q = [s[0] for s in states]
+    qd = [s[1] for s in states]
     start = time.perf_counter()
     for row in rows:
-        for joint, target in zip(joints, row, strict=True):
-            pb.setJointMotorControl2(
+        for _ in range(sim.substeps):
+            speeds, torques = servos.command(row, q, qd)
+            commands.append((speeds, torques))
+            pb.setJointMotorControlArray(
                 body,
-                joint,
-                pb.POSITION_CONTROL,
-                targetPosition=target,
-                force=robot.servo_max_torque,
-                maxVelocity=robot.servo_max_velocity,
-                positionGain=sim.position_gain,
-                velocityGain=sim.velocity_gain,
+                _JOINTS,
+                pb.VELOCITY_CONTROL,
+                targetVelocities=speeds,
+                forces=torques,
+                velocityGains=_UNIT_GAINS,
                 physicsClientId=client,
             )
+            pb.stepSimulation(physicsClientId=client)
+            states = pb.getJointStates(body, _JOINTS, physicsClientId=client)
+            q = [s[0] for s in states]
+            qd = [s[1] for s in states]
+        _, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        pb.getBaseVelocity(body, physicsClientId=client)
+        pb.getEulerFromQuaternion(orientation, physicsClientId=client)
+    floor = len(rows) / (time.perf_counter() - start)
+    world.close()
+
+    world = _world(robot, sim)
+    client, body = world.client, world.robot_id
+    start = time.perf_counter()
+    for speeds, torques in commands:
+        pb.setJointMotorControlArray(
+            body,
+            _JOINTS,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=speeds,
+            forces=torques,
+            velocityGains=_UNIT_GAINS,
+            physicsClientId=client,
+        )
         pb.stepSimulation(physicsClientId=client)
-        if read_state:
-            _, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-            pb.getBaseVelocity(body, physicsClientId=client)
-            pb.getEulerFromQuaternion(orientation, physicsClientId=client)
-            pb.getJointStates(body, joints, physicsClientId=client)
-    elapsed = time.perf_counter() - start
-    pb.disconnect(client)
-    return len(rows) / elapsed
+    raw = len(rows) / (time.perf_counter() - start)
+    world.close()
+    return FloorRates(raw=raw, floor=floor)
+
+
+def raw_rate(
+    targets: np.ndarray, robot: cpgquad.RobotSpec, sim: SimParams, read_state: bool
+) -> float:
+    """Mini-steps/s through ``targets``: the floor loop's if ``read_state``, else raw stepping's."""
+    rates = floor_rates(targets, robot, sim)
+    return rates.floor if read_state else rates.raw
 
 
 def env_rate(cycles: int) -> tuple[float, np.ndarray]:
+    """The CPG env's mini-steps/s over ``cycles`` trot steps, and the targets it sent."""
     env = gym.make(cpgquad.CPG_ENV_ID)
     env.reset(seed=0)
     phases = CLASSICAL_GAITS["trot"].astype(np.float32)
@@ -96,24 +140,24 @@ def main() -> None:
     parser.add_argument("--cycles", type=int, default=200, help="RL steps (CPG cycles) per round")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved measurement rounds")
     args = parser.parse_args()
-    robot, sim = cpgquad.RobotSpec(), cpgquad.envs.SimParams()
+    robot, sim = cpgquad.RobotSpec(), SimParams()
+    physics = sim.substeps  # physics steps per mini-step
 
-    ratios, read_ratios = [], []
+    raw_ratios, floor_ratios = [], []
     for round_index in range(args.rounds):
-        env_steps_per_s, targets = env_rate(args.cycles)
-        raw_steps_per_s = raw_rate(targets, robot, sim, read_state=False)
-        read_steps_per_s = raw_rate(targets, robot, sim, read_state=True)
-        ratios.append(env_steps_per_s / raw_steps_per_s)
-        read_ratios.append(read_steps_per_s / raw_steps_per_s)
+        env_steps, targets = env_rate(args.cycles)
+        rates = floor_rates(targets, robot, sim)
+        raw_ratios.append(env_steps / rates.raw)
+        floor_ratios.append(env_steps / rates.floor)
         print(
-            f"round {round_index}: raw {raw_steps_per_s:9.0f} steps/s | raw + state reads "
-            f"{read_steps_per_s:9.0f} | CPG env {env_steps_per_s:9.0f} mini-steps/s"
+            f"round {round_index}: physics steps/s: raw {rates.raw * physics:8.0f} | floor "
+            f"(servo + raw + state reads) {rates.floor * physics:8.0f} | CPG env "
+            f"{env_steps * physics:8.0f}"
         )
-    floor_ratios = [e / r for e, r in zip(ratios, read_ratios, strict=True)]
-    print(f"state reads alone cost: raw+reads / raw = {statistics.median(read_ratios):.3f}")
-    print(f"context: env mini-steps/s / raw PyBullet steps/s = {statistics.median(ratios):.3f}")
+    print(f"{robot.servo} servo, {physics} physics steps per mini-step, {args.cycles} RL steps")
+    print(f"context: env / raw PyBullet stepping alone = {statistics.median(raw_ratios):.3f}")
     print(
-        "env mini-steps/s / (raw PyBullet + state reads) steps/s = "
+        "env physics steps/s / floor (servo + raw PyBullet + state reads) = "
         f"{statistics.median(floor_ratios):.3f}"
     )
 

@@ -4,8 +4,9 @@ The evaluator rolls out a batch of candidate bodies over ``--workers`` processes
 search does: with a pi_pop snapshot (:class:`~cpgquad.rollouts.ActorPolicy` of an untrained
 DualSAC, 256 x 256), which each worker holds and runs itself. For context it also runs a fixed
 trot given as a plain function, which the evaluator keeps in this process and so exchanges
-actions and observations with the workers every RL step. Each simulation rate (physics steps
+actions and observations with the workers every RL step. Each simulation rate (mini-steps
 per second, summed over all candidates) is divided by the raw PyBullet rate of one process
+(``benchmarks.env_throughput.raw_rate``, in mini-steps of ``sim.substeps`` physics steps)
 times the number of workers, measured in the same run.
 
     python -m benchmarks.search_throughput [--workers 2] [--candidates 30] [--horizon 20]

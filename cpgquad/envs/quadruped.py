@@ -272,11 +272,13 @@ class QuadrupedEnv(gym.Env):
         Each step: the servos' command from the joint state after the previous step, one
         ``setJointMotorControlArray``, one ``stepSimulation``, one ``getJointStates``.
         """
-        c, body, joints, servos = self._client, self._robot_id, self._joints, self._servos
+        c, body, joints, command = self._client, self._robot_id, self._joints, self._servos.command
+        control, step, read = pb.setJointMotorControlArray, pb.stepSimulation, pb.getJointStates
+        q, qd = self._q, self._qd
         power = 0.0
         for _ in range(self.sim.substeps):
-            speeds, torques = servos.command(targets, self._q, self._qd)
-            pb.setJointMotorControlArray(
+            speeds, torques = command(targets, q, qd)
+            control(
                 body,
                 joints,
                 pb.VELOCITY_CONTROL,
@@ -285,11 +287,14 @@ class QuadrupedEnv(gym.Env):
                 velocityGains=_UNIT_GAINS,
                 physicsClientId=c,
             )
-            pb.stepSimulation(physicsClientId=c)
-            q, qd, _, tau = zip(*pb.getJointStates(body, joints, physicsClientId=c), strict=True)
-            self._q, self._qd = q, qd
-            power += abs(tau[0] * qd[0]) + abs(tau[1] * qd[1]) + abs(tau[2] * qd[2])
-            power += abs(tau[3] * qd[3])
+            step(physicsClientId=c)
+            # (position, velocity, reaction forces, motor torque) of the 4 joints
+            s0, s1, s2, s3 = read(body, joints, physicsClientId=c)
+            q = (s0[0], s1[0], s2[0], s3[0])
+            qd = (s0[1], s1[1], s2[1], s3[1])
+            power += abs(s0[3] * s0[1]) + abs(s1[3] * s1[1]) + abs(s2[3] * s2[1])
+            power += abs(s3[3] * s3[1])
+        self._q, self._qd = q, qd
         return power * self.sim.physics_dt
 
     def _read_state(self) -> tuple[tuple[float, ...], bool]:

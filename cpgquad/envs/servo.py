@@ -53,6 +53,7 @@ class ServoBank:
         self.no_load_speed = robot.servo_max_velocity
         self.deadband = robot.servo_deadband
         self.lag = robot.servo_lag
+        self.rate = 1.0 / robot.servo_lag  # the position loop's speed per rad of error
         self.frame_period = robot.servo_frame_period_us * 1e-6
         self.physics_dt = physics_dt
         self.gain = position_gain / dt
@@ -76,26 +77,37 @@ class ServoBank:
         """
         # Plain floats, not numpy: for 4 values numpy's per-call overhead is ~8x the work,
         # and this runs at every physics step.
-        limit = self.no_load_speed
-        stall = self.stall_torque
         if not self.hobby:
-            gain, damping = self.gain, self.damping
+            limit, gain, damping = self.no_load_speed, self.gain, self.damping
             speeds = [
                 max(-limit, min(limit, gain * (t - a) + damping * v))
                 for t, a, v in zip(targets, q, qd, strict=True)
             ]
-            return speeds, [stall] * 4
+            return speeds, [self.stall_torque] * 4
         frame = math.floor(self._steps * self.physics_dt / self.frame_period + 1e-9)
         self._steps += 1
         if frame != self._frame:
             self._frame = frame
             self.setpoint = [float(t) for t in targets]
-        rate, deadband = 1.0 / self.lag, self.deadband
-        speeds, torques = [], []
-        for target, angle, velocity in zip(self.setpoint, q, qd, strict=True):
-            error = target - angle
-            speed = 0.0 if abs(error) <= deadband else max(-limit, min(limit, error * rate))
-            speeds.append(speed)
-            speeding_up = speed * velocity > 0.0 and abs(speed) > abs(velocity)
-            torques.append(stall * max(1.0 - abs(velocity) / limit, 0.0) if speeding_up else stall)
-        return speeds, torques
+        setpoint, joint = self.setpoint, self._hobby_joint
+        # one call per joint, unrolled: a loop with appends cost twice the arithmetic
+        s0, t0 = joint(setpoint[0] - q[0], qd[0])
+        s1, t1 = joint(setpoint[1] - q[1], qd[1])
+        s2, t2 = joint(setpoint[2] - q[2], qd[2])
+        s3, t3 = joint(setpoint[3] - q[3], qd[3])
+        return [s0, s1, s2, s3], [t0, t1, t2, t3]
+
+    def _hobby_joint(self, error: float, velocity: float) -> tuple[float, float]:
+        """The hobby servo's speed and torque limit for one joint at angle error ``error``."""
+        if -self.deadband <= error <= self.deadband:  # inside the deadband the gears hold
+            return 0.0, self.stall_torque
+        limit = self.no_load_speed
+        speed = error * self.rate
+        if speed > limit:
+            speed = limit
+        elif speed < -limit:
+            speed = -limit
+        if speed * velocity > 0.0 and abs(speed) > abs(velocity):  # speeding up
+            available = 1.0 - abs(velocity) / limit
+            return speed, (self.stall_torque * available if available > 0.0 else 0.0)
+        return speed, self.stall_torque
