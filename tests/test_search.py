@@ -72,6 +72,40 @@ def test_bo_suggests_on_one_blas_thread(monkeypatch):
     assert threads == [1, 1]
 
 
+def test_bo_acquisition_settings_reach_bayes_opt_and_proposals_stay_seeded(monkeypatch):
+    from bayes_opt import acquisition
+
+    settings = []
+    suggest = acquisition.UpperConfidenceBound.suggest
+
+    def recording(self, *args, **kwargs):
+        settings.append((kwargs["n_random"], kwargs["n_smart"]))
+        return suggest(self, *args, **kwargs)
+
+    monkeypatch.setattr(acquisition.UpperConfidenceBound, "suggest", recording)
+
+    def trace(samples, restarts):
+        searcher = BayesianSearcher(
+            MorphologyBounds(),
+            seed=5,
+            random_steps=6,
+            bo_steps=5,
+            acquisition_samples=samples,
+            acquisition_restarts=restarts,
+        )
+        batches = run_search(searcher)
+        return batches, np.array([m.to_array() for m in searcher.candidates])
+
+    batches, points = trace(500, 1)
+    assert settings == [(500, 1)] * 5  # one suggestion per GP-UCB step, with these settings
+    again_batches, again = trace(500, 1)
+    assert batches == again_batches == [6, 2, 2, 1]
+    np.testing.assert_array_equal(points, again)  # same seed, same points, bit for bit
+    _, without_restarts = trace(500, 0)
+    np.testing.assert_array_equal(points[:6], without_restarts[:6])  # the random phase
+    assert not np.array_equal(points[6:], without_restarts[6:])  # L-BFGS-B moved the picks
+
+
 def test_derived_seed_depends_on_every_part():
     assert derived_seed(0, 1, "bo") == derived_seed(0, 1, "bo")
     assert len({derived_seed(0, 1, "bo"), derived_seed(1, 0, "bo"), derived_seed(0, 1, "x")}) == 3
@@ -87,6 +121,14 @@ def test_derived_seed_depends_on_every_part():
         ),
         ({"name": "bo", "bo_steps": -1}, "optimizer.bo_steps = -1 must be a whole number >= 0"),
         ({"name": "bo", "beta": 0.0}, "optimizer.beta = 0.0 must be a finite number > 0"),
+        (
+            {"name": "bo", "acquisition_restarts": -1},
+            "optimizer.acquisition_restarts = -1 must be a whole number >= 0",
+        ),
+        (
+            {"name": "bo", "acquisition_samples": 0, "acquisition_restarts": 0},
+            "optimizer.acquisition_samples = 0 and optimizer.acquisition_restarts = 0",
+        ),
     ],
 )
 def test_bad_searcher_options(options, fragment):

@@ -7,6 +7,7 @@ same ``optuna.journal`` as the other optimizers.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -34,12 +35,29 @@ class BOConfig:
     bo_steps: int = 30  # then GP-UCB suggestions
     beta: float = 2.576**2  # eq 31's beta; kappa = beta^(1/2) = 2.576, bayes_opt's default
     batch_size: int = 2  # BO points proposed together, evaluated in parallel (constant liar)
+    # How the acquisition's maximum is searched (bayes_opt's n_random / n_smart): the best of
+    # ``acquisition_samples`` uniform points, then L-BFGS-B from the ``acquisition_restarts``
+    # best of them. bayes_opt's defaults (10000, 10) spend most of a suggestion in the
+    # restarts; two find maxima as good on a 6-D test function (benchmarks/gp_cost.py).
+    acquisition_samples: int = 10_000
+    acquisition_restarts: int = 2
 
     def __post_init__(self) -> None:
-        for label, minimum in (("random_steps", 1), ("bo_steps", 0), ("batch_size", 1)):
+        for label, minimum in (
+            ("random_steps", 1),
+            ("bo_steps", 0),
+            ("batch_size", 1),
+            ("acquisition_samples", 0),
+            ("acquisition_restarts", 0),
+        ):
             require_whole(f"optimizer.{label}", getattr(self, label), minimum)
         if not math.isfinite(self.beta) or self.beta <= 0:
             raise ConfigError(f"optimizer.beta = {self.beta!r} must be a finite number > 0")
+        if self.acquisition_samples == 0 and self.acquisition_restarts == 0:
+            raise ConfigError(
+                "optimizer.acquisition_samples = 0 and optimizer.acquisition_restarts = 0: "
+                "at least one must be >= 1 (the acquisition's maximum needs some search)"
+            )
 
 
 @register_searcher("bo", BOConfig)
@@ -69,13 +87,18 @@ class BayesianSearcher(OptunaSearcher):
         from bayes_opt import BayesianOptimization, acquisition
 
         random_state = derived_seed(self.seed, self.iteration, "gp", self._rounds)
+        ucb = acquisition.UpperConfidenceBound(kappa=math.sqrt(self.config.beta))
+        # BayesianOptimization.suggest passes no search settings on to the acquisition: bind them
+        ucb.suggest = functools.partial(  # type: ignore[method-assign]
+            ucb.suggest,
+            n_random=self.config.acquisition_samples,
+            n_smart=self.config.acquisition_restarts,
+        )
         optimizer = BayesianOptimization(
             f=None,
             pbounds=self.bounds.as_dict(),
             # bayes_opt draws the acquisition's random numbers from the optimizer's random_state
-            acquisition_function=acquisition.UpperConfidenceBound(
-                kappa=math.sqrt(self.config.beta)
-            ),
+            acquisition_function=ucb,
             random_state=random_state,
             verbose=0,
             allow_duplicate_points=True,
