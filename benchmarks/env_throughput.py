@@ -63,14 +63,13 @@ def floor_rates(targets: np.ndarray, robot: cpgquad.RobotSpec, sim: SimParams) -
     world = _world(robot, sim)
     client, body = world.client, world.robot_id
     commands = []
-    states = pb.getJointStates(body, _JOINTS, physicsClientId=client)
-    q = [s[0] for s in states]
-    qd = [s[1] for s in states]
+    s0, s1, s2, s3 = pb.getJointStates(body, _JOINTS, physicsClientId=client)
+    q, qd = (s0[0], s1[0], s2[0], s3[0]), (s0[1], s1[1], s2[1], s3[1])
     start = time.perf_counter()
     for row in rows:
         for _ in range(sim.substeps):
             speeds, torques = servos.command(row, q, qd)
-            commands.append((speeds, torques))
+            commands.append((speeds, torques))  # for the raw loop (~0.03 % of a step)
             pb.setJointMotorControlArray(
                 body,
                 _JOINTS,
@@ -81,9 +80,8 @@ def floor_rates(targets: np.ndarray, robot: cpgquad.RobotSpec, sim: SimParams) -
                 physicsClientId=client,
             )
             pb.stepSimulation(physicsClientId=client)
-            states = pb.getJointStates(body, _JOINTS, physicsClientId=client)
-            q = [s[0] for s in states]
-            qd = [s[1] for s in states]
+            s0, s1, s2, s3 = pb.getJointStates(body, _JOINTS, physicsClientId=client)
+            q, qd = (s0[0], s1[0], s2[0], s3[0]), (s0[1], s1[1], s2[1], s3[1])
         _, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
         pb.getBaseVelocity(body, physicsClientId=client)
         pb.getEulerFromQuaternion(orientation, physicsClientId=client)
