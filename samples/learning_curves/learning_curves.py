@@ -9,6 +9,9 @@ best classical gait of each body (scored the same way) as a dashed line.
     python samples/learning_curves/learning_curves.py run --agents dual_sac dual_sac_paper \
         --bodies nominal front_longer small_thick --seeds 0 1 2 --steps 3000 --every 500
     python samples/learning_curves/learning_curves.py plot --out curves.csv
+
+An agent is a ``conf/agent`` name, optionally followed by agent keys to measure a variant:
+``--agents dual_sac dual_sac:gamma=0.9``.
 """
 
 from __future__ import annotations
@@ -47,6 +50,8 @@ KEYS = ("agent", "body", "seed", "cpg")
 
 
 def _setup(agent: str, cpg: str, body: str):
+    """The agent config and env kwargs of ``agent`` (a conf/agent name, optionally with agent
+    keys, ``dual_sac:gamma=0.9:gradient_steps=2``) on ``body`` at ``cpg``."""
     from hydra import compose, initialize_config_module
     from omegaconf import OmegaConf
 
@@ -57,7 +62,9 @@ def _setup(agent: str, cpg: str, body: str):
     values = zip(MORPHOLOGY_FIELDS, body_factors(body), strict=True)
     factors = [f"morphology.{n}={v}" for n, v in values]
     with initialize_config_module("cpgquad.conf", version_base="1.3"):
-        cfg = compose("train", overrides=[f"agent={agent}", f"cpg={cpg}", *factors])
+        name, *keys = agent.split(":")
+        agent_keys = [f"agent.{key}" for key in keys]
+        cfg = compose("train", overrides=[f"agent={name}", *agent_keys, f"cpg={cpg}", *factors])
     return OmegaConf.to_object(cfg.agent), env_kwargs_from_config(cfg)[1]
 
 
