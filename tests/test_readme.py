@@ -144,5 +144,12 @@ def test_quick_start_prints_what_the_readme_says(tmp_path):
         timeout=300,
     )
     assert run.returncode == 0, run.stderr[-2000:]
-    assert run.stdout.splitlines() == readme_block("quickstart-output").splitlines()
+    (expected,) = readme_block("quickstart-output").splitlines()
+    (printed,) = run.stdout.splitlines()
+    # the same line; its distance within 10 %: a chaotic rollout's last digits vary by CPU
+    pattern = re.compile(r"\(46,\) trot, 10 s: ([-+]\d+\.\d{3}) m")
+    assert pattern.fullmatch(printed), printed
+    assert float(pattern.fullmatch(printed)[1]) == pytest.approx(
+        float(pattern.fullmatch(expected)[1]), rel=0.10
+    ), (printed, expected)
     assert "pybullet build time" not in run.stdout + run.stderr  # cpgquad imports it quietly
