@@ -162,10 +162,13 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
     args = parser.parse_args()
     settings = [parse(s) for s in args.settings]
-    text = table(distances(args.steps, args.cpg, args.servo, settings, args.seeds), settings)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text)
+    results: dict = {}
+    for cpg in args.cpg:  # the table so far after each CPG, so a stopped run keeps its part
+        results.update(distances(args.steps, [cpg], args.servo, settings, args.seeds))
+        text = table(results, settings)
+        print(text, flush=True)
+        if args.out is not None:
+            args.out.write_text(text)
 
 
 if __name__ == "__main__":
