@@ -1,10 +1,13 @@
-"""cpgquad-gaits: classical gaits in the simulated foot contacts, PSO gait search, video, errors."""
+"""cpgquad-gaits: classical gaits in the simulated foot contacts, the evaluation protocol of
+gaits.csv, PSO gait search, video, errors."""
 
 from __future__ import annotations
 
 import csv
+import json
 import logging
 import os
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +22,10 @@ from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_gait_experiment, register_all
 from cpgquad.gaits import classical_gait
+from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.gaits.contacts import cycle_lag, stance_timing, trace_gait
+from cpgquad.gaits.search import ConstantPhases
+from cpgquad.rollouts import CandidateEvaluator
 
 register_all()
 FL, FR, HL, HR = range(4)
@@ -91,28 +97,97 @@ def run_in_process(run_dir: Path, *overrides: str) -> list[dict]:
     return read_rows(run_dir / "gaits.csv")
 
 
-def test_pso_gait_is_at_least_as_good_as_every_classical_gait(tmp_path: Path, caplog) -> None:
-    """The swarm starts on walk, trot and pace and keeps its best, so on the same rollout
-    (body, steps, seed) its gait is at least as far as the best of them; the gait it reports
-    must also reproduce its distance when played back from gait.json."""
+def single_seed_rollouts(experiment, phases, steps: int, seeds) -> list:
+    """One rollout of a constant gait per seed, each in its own evaluate call."""
+    kwargs = {k: v for k, v in experiment.env_kwargs.items() if k != "morphology"}
+    body = experiment.env_kwargs["morphology"]
+    with CandidateEvaluator(kwargs, steps, 1.0, workers=0) as evaluator:
+        return [
+            evaluator.evaluate(ConstantPhases(phases), [body], steps, seeds=[s])[0] for s in seeds
+        ]
+
+
+def test_a_row_is_the_mean_and_sample_sd_over_the_evaluation_seeds(tmp_path: Path) -> None:
+    """gaits.csv's distance, energy and return: the means of one rollout per evaluation seed
+    (10000 on; evaluation_seeds of them), each computed on its own, with their sample sd;
+    gait.json's metrics are the same means."""
+    overrides = ["gait=trot", "steps=4", "workers=0", "evaluation_seeds=6", "contact_cycles=1"]
+    (row,) = run_in_process(tmp_path / "run", *overrides)
+    singles = single_seed_rollouts(
+        make_gait_experiment(compose_gaits(*overrides)), classical_gait("trot"), 4,
+        range(10_000, 10_006),
+    )  # fmt: skip
+    distances = [e.distance for e in singles]
+    assert len(set(distances)) > 1  # the seed matters, or this test would prove nothing
+    for name, values in (
+        ("distance", distances),
+        ("energy", [e.energy for e in singles]),
+        ("return", [e.episode_return for e in singles]),
+    ):
+        assert float(row[name]) == pytest.approx(statistics.fmean(values), rel=1e-12), name
+        assert float(row[f"{name}_sd"]) == pytest.approx(statistics.stdev(values), rel=1e-9), name
+    assert (int(row["seeds"]), int(row["fell"]), int(row["steps"])) == (6, 0, 4)
+    metrics = json.loads((tmp_path / "run/gait.json").read_text())["metrics"]
+    assert metrics["distance"] == pytest.approx(statistics.fmean(distances), rel=1e-12)
+    assert metrics["seeds"] == 6
+
+
+def test_pso_search_is_elitist_on_its_own_rollouts_and_its_gait_is_scored_apart(
+    tmp_path: Path, caplog
+) -> None:
+    """The swarm starts on walk, trot and pace and keeps its best, so in its own rollouts (body,
+    steps, reset seed ``seed``) its best gait is at least as far as the best of them. gaits.csv
+    scores that gait again under the evaluation protocol, and playing it back from gait.json
+    reproduces that score."""
     small = ["steps=15", "workers=0", "morphology.hind_leg_length=1.1"]
-    classical = run_in_process(tmp_path / "classical", "mode=classical", *small)
-    assert sorted(r["gait"] for r in classical) == ["pace", "trot", "walk"]
-    best_classical = max(float(r["distance"]) for r in classical)
     pso = "mode=pso", "pso.particles=6", "pso.iterations=3"
     with caplog.at_level(logging.INFO, logger="cpgquad.gaits"):
         (row,) = run_in_process(tmp_path / "pso", *pso, *small)
     lines = [r.getMessage() for r in caplog.records if r.name == "cpgquad.gaits"]
-    assert [line.split(":")[0] for line in lines] == [f"generation {k}/3" for k in (1, 2, 3)]
-    assert f"best so far {float(row['distance']):+.3f} m" in lines[-1]
-    assert row["mode"] == "pso" and int(row["evaluations"]) == 18
-    assert len(read_rows(tmp_path / "pso/pso_trials.csv")) == 18
-    assert float(row["distance"]) >= best_classical
+    assert [line.split(":")[0] for line in lines[:3]] == [f"generation {k}/3" for k in (1, 2, 3)]
+    trials = read_rows(tmp_path / "pso/pso_trials.csv")
+    assert row["mode"] == "pso" and int(row["evaluations"]) == len(trials) == 18
+    best_trial = max(float(t["distance"]) for t in trials)
+    assert f"best so far {best_trial:+.3f} m" in lines[2]
+    experiment = make_gait_experiment(compose_gaits(*pso, *small))
+    classical = [
+        single_seed_rollouts(experiment, classical_gait(g), 15, [0])[0].distance
+        for g in ("walk", "trot", "pace")
+    ]
+    assert best_trial >= max(classical)
+    best = max(trials, key=lambda t: float(t["distance"]))
+    assert [float(row[n]) for n in PHASE_NAMES] == [float(best[n]) for n in PHASE_NAMES]
+    assert int(row["seeds"]) == 5 and int(row["seed"]) == 0
+    assert f"{float(row['distance']):+.3f} +- {float(row['distance_sd']):.3f} m" in lines[-1]
     gait_json = tmp_path / "pso/gait.json"
     (played,) = run_in_process(
         tmp_path / "replay", "mode=policy", f"policy.path={gait_json}", *small
     )
     assert float(played["distance"]) == pytest.approx(float(row["distance"]), abs=1e-9)
+
+
+def test_a_pso_seed_among_the_evaluation_seeds_is_refused_in_one_line(tmp_path: Path) -> None:
+    result = run_app(tmp_path, "mode=pso", "seed=10003", "workers=0")
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith("cpgquad-gaits: error: seed = 10003")
+    assert "evaluation seeds 10000..10004" in line
+    assert not (tmp_path / "gaits.csv").exists()
+
+
+def test_a_model_trained_with_an_evaluation_seed_is_refused(tmp_path: Path) -> None:
+    from stable_baselines3 import SAC
+
+    model = tmp_path / "model.zip"
+    env = gym.make("cpgquad/QuadrupedCPG-v0")
+    SAC("MlpPolicy", env, seed=10002, buffer_size=10, device="cpu").save(model)
+    env.close()
+    experiment = make_gait_experiment(
+        compose_gaits("mode=policy", f"policy.path={model}", "steps=2", "workers=0")
+    )
+    with pytest.raises(ValueError, match="the model's training seed 10002 is one of") as err:
+        experiment.run(tmp_path / "run")
+    assert "\n" not in str(err.value)
 
 
 def test_record_writes_a_gif_with_one_frame_per_record_every_mini_steps(tmp_path: Path) -> None:
@@ -147,6 +222,8 @@ def compose_gaits(*overrides: str):
         (["mode=policy"], "policy.path"),
         (["mode=policy", "policy.path=/nonexistent/model.zip"], "policy.path"),
         (["steps=0"], "steps"),
+        (["evaluation_seeds=4"], "evaluation_seeds = 4 must be a whole number >= 5"),
+        (["mode=pso", "seed=10000"], "seed = 10000"),
         (["env=vanilla"], "env"),
     ],
 )

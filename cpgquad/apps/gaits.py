@@ -25,7 +25,7 @@ register_all()
 @hydra.main(version_base="1.3", config_path="../conf", config_name="gaits")
 @report_bad_input("cpgquad-gaits")
 def main(cfg: DictConfig) -> float:
-    """Run the gait experiment; returns the best distance (m), for optimising sweepers."""
+    """Run the gait experiment; returns the best mean distance (m), for optimising sweepers."""
     run_dir, log = output_dir(), logging.getLogger("cpgquad.gaits")
     experiment = make_gait_experiment(cfg)  # checks everything before any work starts
     log.info(f"cpgquad-gaits: run folder {run_dir}")
@@ -41,9 +41,11 @@ def main(cfg: DictConfig) -> float:
         if wandb_run is not None:
             wandb_run.finish()
     for row in rows:
+        fell = f", {row['fell']} fell" if row["fell"] else ""
         log.info(
-            f"{row['gait']:>8}: distance {row['distance']:+.3f} m, energy {row['energy']:.1f}, "
-            f"return {row['return']:.1f}, {row['steps']} steps{' (fell)' if row['fell'] else ''}"
+            f"{row['gait']:>8}: distance {row['distance']:+.3f} +- {row['distance_sd']:.3f} m, "
+            f"energy {row['energy']:.1f}, return {row['return']:.1f} (means of {row['seeds']} "
+            f"evaluation rollouts of {row['steps']} steps{fell})"
         )
     return max(float(row["distance"]) for row in rows)
 

@@ -2,8 +2,10 @@
 #   cpgquad-gaits mode=classical morphology.hind_leg_length=1.2
 #   cpgquad-gaits mode=pso pso.particles=30 pso.iterations=100
 #   cpgquad-gaits mode=policy policy.path=outputs/train/.../model.zip
-# Writes gaits.csv (one row per evaluated gait), contacts.csv (stance per leg and mini-step),
-# gait.json (the best gait) and, with record=true, <gait>.gif into the Hydra run folder.
+# Writes gaits.csv (one row per evaluated gait: distance, energy and return are means over the
+# evaluation seeds 10000, 10001, ..., with their sd), contacts.csv (stance per leg and mini-step),
+# gait.json (the gait with the best mean distance) and, with record=true, <gait>.gif into the
+# Hydra run folder.
 defaults:
   - gaits_schema
   - robot: mg90s_pla
@@ -18,7 +20,9 @@ defaults:
 mode: classical      # classical | pso | policy
 gait: all            # classical mode: walk | trot | pace | all
 steps: 100           # RL steps (CPG cycles, 0.1 s each) per rollout
-seed: 0              # reset seed of every rollout (the CPG's initial phases follow from it)
+seed: 0              # reset seed of the PSO search's rollouts (one each), contacts.csv and the
+                     # GIFs (the CPG's initial phases follow from it); not an evaluation seed
+evaluation_seeds: 5  # gaits.csv's rollouts per gait (>= 5), reset with seeds 10000, 10001, ...
 workers: 2           # rollout worker processes (0: in this process)
 pso:
   particles: 30
@@ -43,8 +47,10 @@ hydra:
     template: |-
       cpgquad-gaits: evaluate gaits on one body (Tables II-III, Fig. 8): the classical walk, trot
       and pace, a PSO search over the four phases (mode=pso), or a trained policy or gait.json
-      (mode=policy). The run folder receives gaits.csv, contacts.csv, gait.json (the best gait)
-      and, with record=true, a GIF per gait; logger=wandb uploads them as a W&B artifact.
+      (mode=policy). The run folder receives gaits.csv (each gait's distance, energy and return:
+      means and sd over evaluation_seeds rollouts reset with seeds 10000 on), contacts.csv,
+      gait.json (the best mean distance) and, with record=true, a GIF per gait; logger=wandb
+      uploads them as a W&B artifact.
 
       Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
       (pybullet), robot (mg90s_pla), logger (none, tensorboard, wandb), hydra/launcher (joblib,

@@ -8,18 +8,26 @@ cpgquad-gaits mode=policy policy.path=outputs/train/dual_sac_cpg/<date>/model.zi
 
 The Hydra run folder receives:
 
-- ``gaits.csv``: one row per evaluated gait, columns :data:`GAIT_COLUMNS` (``return`` is the
-  undiscounted sum of rewards, ``energy`` the paper's sum of |theta|^2 over all mini-steps,
-  ``distance`` in m, ``steps`` the RL steps run, fewer than asked if the robot ``fell``);
+- ``gaits.csv``: one row per evaluated gait, columns :data:`GAIT_COLUMNS`, scored under the
+  evaluation protocol (:class:`~cpgquad.rollouts.EvaluationProtocol`): ``distance`` (m),
+  ``energy`` (the paper's sum of |theta|^2 over all mini-steps) and ``return`` (the
+  undiscounted sum of rewards) are means over ``seeds`` = ``evaluation_seeds`` rollouts of
+  ``steps`` RL steps, reset with seeds 10000, 10001, ... (never the search's or the model's
+  training seed), each with its sample sd in ``<name>_sd``; ``fell`` counts the rollouts that
+  fell (and stopped early); ``seed`` is the rollout seed of the PSO search and of the contact
+  trace and GIFs; ``evaluations`` the rollouts the PSO search ran (0 in the other modes);
 - ``contacts.csv``: stance (1) or swing (0) of each leg after every mini-step of
   ``contact_cycles`` cycles per gait, columns :data:`CONTACT_COLUMNS`;
-- ``gait.json``: the best gait of the run (:class:`~cpgquad.gaits.GaitRecord`);
-- ``pso_trials.csv`` (mode=pso): every particle's rollout;
+- ``gait.json``: the gait of the run with the largest mean distance
+  (:class:`~cpgquad.gaits.GaitRecord`), its protocol means as ``metrics``;
+- ``pso_trials.csv`` (mode=pso): every particle's rollout, all reset with ``seed`` (the
+  search's own rollouts, one seed each; the gait it returns is then scored like the others);
 - ``<gait>.gif`` (record=true): ``record_steps * N / record_every`` frames, rendered headless.
 
 In mode=policy a trained model's phases can change every step; its row is the learned gait
 (:mod:`cpgquad.gaits.learned`: the circular mean of the policy's phases over
-``policy.gait_steps`` steps), rolled out like any other gait, as are its contact trace and video.
+``policy.gait_steps`` steps, reset with the first evaluation seed), scored like any other gait,
+as are its contact trace and video; the evaluation seeds must avoid the model's training seed.
 """
 
 from __future__ import annotations
@@ -27,7 +35,7 @@ from __future__ import annotations
 import logging
 import time
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,13 +50,22 @@ from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
 from cpgquad.gaits.contacts import trace_gait
 from cpgquad.gaits.learned import learned_gait
 from cpgquad.gaits.record import GaitRecord
-from cpgquad.gaits.search import evaluate_gaits, pso_gait_search
+from cpgquad.gaits.search import pso_gait_search, score_gait
 from cpgquad.morphology import LEG_NAMES, XI_COLUMNS, Morphology
-from cpgquad.rollouts import CandidateEvaluator, Evaluation, EvaluationProtocol
+from cpgquad.rollouts import (
+    MIN_REPORT_SEEDS,
+    CandidateEvaluator,
+    EvaluationProtocol,
+    SeedSummary,
+    evaluation_seeds,
+)
 
+MEASURES = ("distance", "energy", "return")
+"""The rollout measures of a ``gaits.csv`` row: each a mean over the evaluation seeds, with sd."""
 GAIT_COLUMNS = (
     "mode", "gait", *PHASE_NAMES, *XI_COLUMNS,
-    "distance", "energy", "return", "fell", "steps", "seed", "evaluations", "wall_time_s", "source",
+    *(column for name in MEASURES for column in (name, f"{name}_sd")), "seeds", "fell",
+    "steps", "seed", "evaluations", "wall_time_s", "source",
 )  # fmt: skip
 CONTACT_COLUMNS = ("gait", "cycle", "mini_step", "time_s", *LEG_NAMES)
 PSO_TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, "distance", "energy", "return", "fell")
@@ -84,6 +101,7 @@ class GaitsSettings:
     gait: str = "all"
     steps: int = 100
     seed: int = 0
+    evaluation_seeds: int = MIN_REPORT_SEEDS
     workers: int = 2
     pso: GaitPSOConfig = field(default_factory=GaitPSOConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
@@ -105,6 +123,9 @@ class GaitsSettings:
         for key in ("workers", "contact_warmup"):
             require_whole(key, getattr(self, key), 0)
         require_whole("policy.gait_steps", self.policy.gait_steps)
+        require_whole("evaluation_seeds", self.evaluation_seeds, MIN_REPORT_SEEDS)
+        if self.mode == "pso":
+            self.protocol((self.seed,), f"seed = {self.seed} (the PSO search's rollout seed)")
         if self.mode == "policy":
             path = self.policy.path
             if path is None:
@@ -116,26 +137,53 @@ class GaitsSettings:
                     f"policy.network = {self.policy.network!r}; choose individual or population"
                 )
 
+    def protocol(
+        self, training_seeds: Sequence[int] = (), used_by: str = "a training seed"
+    ) -> EvaluationProtocol:
+        """The protocol of every reported number: ``evaluation_seeds`` seeds from 10000 on,
+        refusing ``training_seeds`` (the rollout seeds of a search or a learner, described by
+        ``used_by`` in the error)."""
+        seeds = evaluation_seeds(self.evaluation_seeds)
+        try:
+            return EvaluationProtocol(seeds, tuple(training_seeds))
+        except ConfigError:
+            raise ConfigError(
+                f"{used_by} is one of the evaluation seeds {seeds[0]}..{seeds[-1]} that score "
+                "every gait; use a seed outside them"
+            ) from None
+
 
 @dataclass(frozen=True)
 class GaitResult:
-    """One evaluated gait: its name, phases, rollout and how it was found."""
+    """One evaluated gait: its name, phases, rollouts under the protocol and how it was found
+    (``evaluations``: the rollouts a search ran to find it)."""
 
     name: str
     phases: tuple[float, ...]
-    evaluation: Evaluation
-    evaluations: int = 1
+    summary: SeedSummary
+    evaluations: int = 0
     source: str = ""
+
+
+def _score(
+    settings: GaitsSettings,
+    evaluator: CandidateEvaluator,
+    body: Morphology,
+    protocol: EvaluationProtocol,
+    name: str,
+    phases: Sequence[float],
+    **how: Any,
+) -> GaitResult:
+    """``phases`` on ``body`` under ``protocol`` as the result ``name`` (``how``: evaluations,
+    source)."""
+    summary = score_gait(evaluator, body, phases, protocol, settings.steps)
+    return GaitResult(name, tuple(float(p) for p in phases), summary, **how)
 
 
 def _classical(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morphology) -> list:
     names = sorted(CLASSICAL_GAITS) if settings.gait == "all" else [settings.gait]
-    phases = [classical_gait(n) for n in names]
-    evaluations = evaluate_gaits(evaluator, body, phases, settings.steps)
-    return [
-        GaitResult(n, tuple(p.tolist()), e)
-        for n, p, e in zip(names, phases, evaluations, strict=True)
-    ]
+    protocol = settings.protocol()
+    return [_score(settings, evaluator, body, protocol, n, classical_gait(n)) for n in names]
 
 
 def _pso(
@@ -162,22 +210,33 @@ def _pso(
         for t in result.trials
     ]
     write_table(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
-    return [GaitResult("pso", result.phases, result.evaluation, len(result.trials))]
+    protocol = settings.protocol((settings.seed,))  # checked in GaitsSettings
+    scored = _score(
+        settings, evaluator, body, protocol, "pso", result.phases, evaluations=len(result.trials)
+    )
+    _LOGGER.info(
+        f"PSO gait: {result.evaluation.distance:+.3f} m in its search rollout (seed "
+        f"{settings.seed}), {scored.summary.mean():+.3f} +- {scored.summary.sd():.3f} m over "
+        f"the {len(protocol.seeds)} evaluation seeds"
+    )
+    return [scored]
 
 
 def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morphology) -> list:
     path = Path(settings.policy.path)
     if path.suffix == ".json":
-        record = GaitRecord.load(path)
-        evaluation = evaluate_gaits(evaluator, body, [record.phases], settings.steps)[0]
-        return [GaitResult(record.name, record.phases, evaluation, source=str(path))]
+        record, protocol = GaitRecord.load(path), settings.protocol()
+        name, phases = record.name, record.phases
+        return [_score(settings, evaluator, body, protocol, name, phases, source=str(path))]
     model = _load_model(path, settings.torch_threads, settings.policy.trust)
-    protocol = EvaluationProtocol(training_seeds=() if model.seed is None else (model.seed,))
+    protocol = settings.protocol(
+        () if model.seed is None else (model.seed,),
+        f"policy.path: the model's training seed {model.seed}",
+    )
     gait = learned_gait(
         model, evaluator, body, protocol, settings.policy.network, settings.policy.gait_steps
     )
-    evaluation = evaluate_gaits(evaluator, body, [gait], settings.steps)[0]
-    return [GaitResult("learned", tuple(gait.tolist()), evaluation, source=str(path))]
+    return [_score(settings, evaluator, body, protocol, "learned", gait, source=str(path))]
 
 
 def _load_model(path: Path, threads: int, trust: bool):
@@ -270,22 +329,22 @@ class GaitExperiment:
                 results = _policy(settings, evaluator, body)
         wall = time.monotonic() - started
         xi = dict(zip(XI_COLUMNS, body.to_array().tolist(), strict=True))
-        measures = ("distance", "energy", "return", "fell", "steps")
         rows = [
             {
                 "mode": settings.mode, "gait": r.name,
                 **dict(zip(PHASE_NAMES, r.phases, strict=True)),
-                **xi, **r.evaluation.to_row(measures), "seed": settings.seed,
-                "evaluations": r.evaluations, "wall_time_s": wall, "source": r.source,
+                **xi, **r.summary.to_row(MEASURES), "steps": settings.steps,
+                "seed": settings.seed, "evaluations": r.evaluations, "wall_time_s": wall,
+                "source": r.source,
             }
             for r in results
         ]  # fmt: skip
         contacts = _trace_and_record(settings, env_kwargs, results, run_dir)
         write_table(run_dir / "contacts.csv", CONTACT_COLUMNS, contacts)
-        best = max(results, key=lambda r: r.evaluation.distance)
+        best = max(results, key=lambda r: r.summary.mean("distance"))
         GaitRecord.create(
             body, best.phases, cpg=env_kwargs["cpg"], name=best.name,
-            metrics=best.evaluation.to_row(("distance", "energy", "return")),
+            metrics=best.summary.to_row(MEASURES),
         ).save(run_dir / "gait.json")  # fmt: skip
         write_table(run_dir / "gaits.csv", GAIT_COLUMNS, rows)
         return rows

@@ -41,10 +41,11 @@ class SeedSummary:
     rollouts: tuple[Evaluation, ...]
 
     def _values(self, name: str) -> np.ndarray:
-        return np.array([getattr(e, name) for e in self.rollouts], dtype=float)
+        return np.array([e.to_row((name,))[name] for e in self.rollouts], dtype=float)
 
     def mean(self, name: str = "distance") -> float:
-        """Mean of ``name`` (an :class:`Evaluation` field) over the seeds."""
+        """Mean of ``name`` (an :class:`Evaluation` field or table column, e.g. ``return``)
+        over the seeds."""
         return float(self._values(name).mean())
 
     def sd(self, name: str = "distance") -> float:
