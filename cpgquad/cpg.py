@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cpgquad.errors import ConfigError
+from cpgquad.errors import ConfigError, require_finite
 
 NUM_OSCILLATORS = 4
 
@@ -64,7 +64,11 @@ class CPGParams:
 
 
 def _require(name: str, value: float, ok, allowed: str) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or not ok(value):
+    try:
+        allowed_value = ok(require_finite(name, value))
+    except ConfigError:  # not a finite number: the message below also says what range is
+        allowed_value = False
+    if not allowed_value:
         raise ConfigError(f"CPG: {name} = {value!r} is not allowed; expected {allowed}")
 
 

@@ -10,6 +10,7 @@ traceback. ``ConfigError`` is a ``ValueError``, so ``except ValueError`` still c
 from __future__ import annotations
 
 import math
+import numbers
 
 
 class ConfigError(ValueError):
@@ -30,8 +31,12 @@ def require_whole(name: str, value: object, minimum: int = 1, *, allow_none: boo
 
 
 def require_finite(name: str, value: object) -> float:
-    """``value`` as a float; :class:`ConfigError` unless it is a finite int or float (no bool),
-    e.g. ``speed = 'fast' must be a finite number``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    """``value`` as a float; :class:`ConfigError` unless it is a finite real number (an int,
+    a float or a NumPy scalar; no bool), e.g. ``speed = 'fast' must be a finite number``."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not math.isfinite(float(value))
+    ):
         raise ConfigError(f"{name} = {value!r} must be a finite number")
     return float(value)

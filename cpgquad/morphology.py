@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from cpgquad.errors import ConfigError, require_whole
+from cpgquad.errors import ConfigError, require_finite, require_whole
 
 MORPHOLOGY_FIELDS: tuple[str, ...] = (
     "body_width",
@@ -28,15 +28,6 @@ LEG_NAMES = ("FL", "FR", "HL", "HR")
 
 DEFAULT_SCALE_RANGE = (0.8, 1.2)
 _N, _NAMES = len(MORPHOLOGY_FIELDS), ", ".join(MORPHOLOGY_FIELDS)
-
-
-def _check_finite(owner: str, name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ConfigError(f"{owner}: {name} = {value!r} is not a number")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ConfigError(f"{owner}: {name} = {number!r} is not finite")
-    return number
 
 
 def _check_exact_fields(owner: str, mapping: Mapping) -> None:
@@ -67,7 +58,7 @@ class MorphologyBounds:
                 self,
                 side,
                 tuple(
-                    _check_finite("MorphologyBounds", f"{side}[{n}]", v)
+                    require_finite(f"MorphologyBounds: {side}[{n}]", v)
                     for n, v in zip(MORPHOLOGY_FIELDS, values, strict=True)
                 ),
             )
@@ -125,7 +116,7 @@ class Morphology:
 
     def __post_init__(self) -> None:
         for n, lo, hi in zip(MORPHOLOGY_FIELDS, self.bounds.low, self.bounds.high, strict=True):
-            value = _check_finite("Morphology", n, getattr(self, n))
+            value = require_finite(f"Morphology: {n}", getattr(self, n))
             if not lo <= value <= hi:
                 raise ConfigError(f"Morphology: {n} = {value!r} is outside its bounds [{lo}, {hi}]")
             object.__setattr__(self, n, value)
@@ -241,7 +232,7 @@ class RobotSpec:
         for f in fields(self):
             if f.name in ("servo", "servo_frame_period_us"):
                 continue
-            value = _check_finite("RobotSpec", f.name, getattr(self, f.name))
+            value = require_finite(f"RobotSpec: {f.name}", getattr(self, f.name))
             if f.name == "servo_deadband" and value < 0:
                 raise ConfigError(f"RobotSpec: servo_deadband = {value!r} must be >= 0")
             if f.name not in ("joint_lower", "joint_upper", "servo_deadband") and value <= 0:

@@ -168,7 +168,9 @@ def test_bad_reset_options_and_constructor_arguments(cpg_env):
         cpg_env.reset(options={"gait": "trot"})
     with pytest.raises(ValueError, match=r"render_mode 'ansi' is not supported; allowed: None, 'h"):
         gym.make(cpgquad.CPG_ENV_ID, render_mode="ansi")
-    with pytest.raises(ValueError, match="front_leg_radius = nan is not finite"):
+    with pytest.raises(
+        ValueError, match="Morphology: front_leg_radius = nan must be a finite number"
+    ):
         gym.make(cpgquad.CPG_ENV_ID, morphology=[1, 1, 1, math.nan, 1, 1])
     with pytest.raises(ValueError, match="differs from the simulation step"):
         CPGActionWrapper(QuadrupedEnv(), cpgquad.CPGParams(f=5.0, dt=1 / 120))

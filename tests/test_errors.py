@@ -18,7 +18,7 @@ from cpgquad.export import ExportError
         (lambda: cpgquad.Morphology(body_width=2.0), "body_width = 2.0 is outside"),
         (lambda: cpgquad.MorphologyBounds(low=(0.8,) * 5), "low has 5 values, expected 6"),
         (lambda: cpgquad.RobotSpec(leg_radius=-1.0), "leg_radius = -1.0 must be > 0"),
-        (lambda: SimParams(max_tilt=math.nan), "max_tilt = nan is not a finite number"),
+        (lambda: SimParams(max_tilt=math.nan), "SimParams: max_tilt = nan must be a finite number"),
         (lambda: cpgquad.CPGParams(f=7.0), "is not a whole number of mini-steps"),
     ],
 )

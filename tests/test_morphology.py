@@ -26,8 +26,14 @@ def test_paper_order_round_trip():
 @pytest.mark.parametrize(
     ("values", "fragment"),
     [
-        ([1.0, 1.0, math.nan, 1.0, 1.0, 1.0], "front_leg_length = nan is not finite"),
-        ([1.0, 1.0, 1.0, 1.0, math.inf, 1.0], "hind_leg_length = inf is not finite"),
+        (
+            [1.0, 1.0, math.nan, 1.0, 1.0, 1.0],
+            "Morphology: front_leg_length = nan must be a finite number",
+        ),
+        (
+            [1.0, 1.0, 1.0, 1.0, math.inf, 1.0],
+            "Morphology: hind_leg_length = inf must be a finite number",
+        ),
         ([1.0] * 5, "expected 6 scale factors"),
         ([1.0] * 7, "got 7"),
         ([1.0, 1.3, 1.0, 1.0, 1.0, 1.0], "body_length = 1.3 is outside its bounds [0.8, 1.2]"),
@@ -68,7 +74,7 @@ def test_dict_with_wrong_keys_is_refused():
     [
         ({"body_length": 0.0}, "body_length = 0.0 must be > 0"),
         ({"leg_radius": -0.005}, "leg_radius = -0.005 must be > 0"),
-        ({"leg_density": math.nan}, "leg_density = nan is not finite"),
+        ({"leg_density": math.nan}, "RobotSpec: leg_density = nan must be a finite number"),
         ({"joint_lower": 1.0, "joint_upper": -1.0}, "joint limits are inverted"),
         (
             {"edge_offset": 0.05},

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
-from cpgquad.errors import ConfigError
+from cpgquad.errors import ConfigError, require_finite
 
 
 @dataclass(frozen=True)
@@ -71,12 +70,7 @@ class SimParams:
         non_negative |= {"linear_damping", "angular_damping"}
         for f in fields(self):
             value = getattr(self, f.name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-            ):
-                raise ConfigError(f"SimParams: {f.name} = {value!r} is not a finite number")
+            require_finite(f"SimParams: {f.name}", value)
             if f.name in positive and value <= 0:
                 raise ConfigError(f"SimParams: {f.name} = {value!r} must be > 0")
             if f.name in non_negative and value < 0:
