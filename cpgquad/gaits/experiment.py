@@ -101,7 +101,7 @@ class GaitsSettings:
     gait: str = "all"
     steps: int = 100
     seed: int = 0
-    evaluation_seeds: int = MIN_REPORT_SEEDS
+    evaluation_seeds: int = MIN_REPORT_SEEDS  # rollouts behind each gaits.csv row, seeds 10000 on
     workers: int = 2
     pso: GaitPSOConfig = field(default_factory=GaitPSOConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
@@ -172,12 +172,12 @@ def _score(
     protocol: EvaluationProtocol,
     name: str,
     phases: Sequence[float],
-    **how: Any,
+    evaluations: int = 0,
+    source: str = "",
 ) -> GaitResult:
-    """``phases`` on ``body`` under ``protocol`` as the result ``name`` (``how``: evaluations,
-    source)."""
+    """``phases`` on ``body`` scored under ``protocol``, as the result ``name``."""
     summary = score_gait(evaluator, body, phases, protocol, settings.steps)
-    return GaitResult(name, tuple(float(p) for p in phases), summary, **how)
+    return GaitResult(name, tuple(float(p) for p in phases), summary, evaluations, source)
 
 
 def _classical(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morphology) -> list:

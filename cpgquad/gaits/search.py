@@ -97,6 +97,9 @@ def pso_gait_search(
 ) -> PSOGaitResult:
     """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
 
+    Every rollout is reset with the evaluator's seed: one seed per candidate, the search's own
+    rollouts, not a reported number; score the gait it returns with :func:`score_gait`.
+
     ``iterations`` generations of ``particles`` rollouts each, one generation in parallel at a
     time. ``initial`` gaits take the first particles of generation 0 (the rest are uniform).
     ``log`` receives one line per generation (its best and the best so far).
