@@ -44,7 +44,10 @@ change by tens of cm/s (walk on the hind-long body goes from -13 to -34 cm/s bet
 0.25 and 0.75; pace on the nominal body from -11 to +14 cm/s between X = -0.02 and 0.06)."""
 SECONDS = 1.5
 """15 cycles at 10 Hz per measurement: past the start transient, short enough for the suite."""
-TRIALS = 20
+TRIALS = 40
+"""calibrate.yaml's default: at 20 TPE trials the fit is not settled on every machine (one of ours
+stopped at friction 0.33, X 0.034, loss 10 % of the start's; chaotic rollouts differ in the last
+bits between CPUs, and TPE's later proposals with them); at 40 it lands within the tolerances."""
 HIND_LONG = {"front_leg_length": 0.9, "hind_leg_length": 1.1}
 GAITS = [("pace", {}), ("trot", {}), ("trot", HIND_LONG), ("pace", HIND_LONG), ("walk", HIND_LONG)]
 """The synthetic measurements: on the nominal body pace follows X, on the hind-long body the
