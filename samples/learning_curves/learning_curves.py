@@ -9,6 +9,7 @@ best classical gait of each body (scored the same way) as a dashed line.
     python samples/learning_curves/learning_curves.py run --agents dual_sac dual_sac_paper \
         --bodies nominal front_longer small_thick --seeds 0 1 2 --steps 3000 --every 500
     python samples/learning_curves/learning_curves.py plot --out curves.csv
+    python samples/learning_curves/learning_curves.py summary --out curves.csv
 
 An agent is a ``conf/agent`` name, optionally followed by agent keys to measure a variant:
 ``--agents dual_sac dual_sac:gamma=0.9``.
@@ -166,6 +167,31 @@ def plot(args: argparse.Namespace) -> None:
     print(f"wrote {args.figure}")
 
 
+def summary(args: argparse.Namespace) -> None:
+    """Markdown table: per body and agent, mean +- sd (n) over training seeds at each probe,
+    and the classical gaits as scored in the same file."""
+    import pandas as pd
+
+    table = pd.read_csv(args.out)
+    classical = table[table["agent"].isin(["walk", "trot", "pace"])]
+    learned = table[~table.index.isin(classical.index)]
+    steps = sorted(learned["rl_steps"].unique())
+    print("| body | agent | " + " | ".join(f"{s} steps" for s in steps) + " |")
+    print("| --- | --- |" + " --- |" * len(steps))
+    for (body, agent), rows in learned.groupby(["body", "agent"], sort=False):
+        stats = rows.groupby("rl_steps")["distance"].agg(["mean", "std", "count"])
+        cells = [
+            f"{stats.loc[s, 'mean']:.2f} ± {stats.loc[s, 'std']:.2f} ({stats.loc[s, 'count']})"
+            if s in stats.index else "" for s in steps
+        ]  # fmt: skip
+        print(f"| {body} | {agent} | " + " | ".join(cells).replace("± nan ", "") + " |")
+    for body, rows in classical.groupby("body", sort=False):
+        gaits = ", ".join(
+            f"{r.agent} {r.distance:.2f} ± {r.distance_sd:.2f}" for r in rows.itertuples()
+        )
+        print(f"| {body} | classical (5 rollouts) | {gaits} |" + " |" * (len(steps) - 1))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -188,8 +214,10 @@ def main() -> None:
     plotter = sub.add_parser("plot")
     plotter.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter.add_argument("--figure", default=str(HERE / "curves.png"))
+    summariser = sub.add_parser("summary")
+    summariser.add_argument("--out", default=str(HERE / "curves.csv"))
     args = parser.parse_args()
-    run(args) if args.command == "run" else plot(args)
+    {"run": run, "plot": plot, "summary": summary}[args.command](args)
 
 
 if __name__ == "__main__":
