@@ -145,23 +145,26 @@ def plot(args: argparse.Namespace) -> None:
     classical = table[table["agent"].isin(["walk", "trot", "pace"])]
     learned = table[~table.index.isin(classical.index)]
     bodies = list(dict.fromkeys(learned["body"]))
+    colours = {agent: f"C{i}" for i, agent in enumerate(sorted(learned["agent"].unique()))}
     figure, axes = plt.subplots(1, len(bodies), figsize=(4.5 * len(bodies), 3.6), sharey=True)
     for ax, body in zip(list(axes) if len(bodies) > 1 else [axes], bodies, strict=True):
         for agent, rows in learned[learned["body"] == body].groupby("agent"):
             curve = rows.groupby("rl_steps")["distance"].agg(["mean", "std", "count"])
             ax.plot(
-                curve.index, curve["mean"], marker="o", label=f"{agent} (n={curve['count'].max()})"
-            )
+                curve.index, curve["mean"], marker="o", color=colours[agent],
+                label=f"{agent} (n={curve['count'].max()})",
+            )  # fmt: skip
             ax.fill_between(curve.index, curve["mean"] - curve["std"].fillna(0),
-                            curve["mean"] + curve["std"].fillna(0), alpha=0.2)  # fmt: skip
+                            curve["mean"] + curve["std"].fillna(0), alpha=0.2,
+                            color=colours[agent])  # fmt: skip
         gaits = classical[classical["body"] == body]
         if len(gaits):
             best = gaits.loc[gaits["distance"].idxmax()]
             ax.axhline(best["distance"], ls="--", c="k", label=f"best classical ({best['agent']})")
         ax.set(title=body, xlabel="RL steps (CPG cycles)")
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
     (axes[0] if len(bodies) > 1 else axes).set_ylabel("distance in 100 RL steps (m)")
-    (axes[0] if len(bodies) > 1 else axes).legend(fontsize=7)
     figure.tight_layout()
     figure.savefig(args.figure, dpi=120)
     print(f"wrote {args.figure}")
