@@ -20,8 +20,9 @@ device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, c
 # The learner's set-up on the CPG env (agent=dual_sac_paper / sac_paper switch it off).
 # Chosen on the nominal body (old physics, 100-step distance over 5 evaluation seeds): with
 # the paper's set-up the learned phases stay at the initial mean [0, 0, 0, 0]. On the current
-# physics (samples/learning_curves/, agent=dual_sac, 3 seeds x 4 bodies, 2000 RL steps) the paper's set-up still
-# stays there; this one leaves it and is level with pace on the nominal body, behind PSO everywhere.
+# physics (samples/learning_curves/, agent=dual_sac, 3 seeds x 4 bodies, 2000 RL steps) the
+# paper's set-up still stays there; this one leaves it and is level with pace on the nominal
+# body, behind PSO everywhere.
 ent_coef: "0.01"          # fixed, ksluck/Coadaptation's value; SB3's learned coefficient
                           # (init 1.0) was still 0.24-0.30 after 5k steps, keeping the policy
                           # wide and the critic flat across gaits
