@@ -98,7 +98,7 @@ def test_urdf_app_from_any_folder(tmp_path):
             "hind_leg_length = 1.3 is outside its bounds [0.8, 1.2]",
         ),
         ("robot.leg_radius=-1", "leg_radius = -1.0 must be > 0"),
-        ("morphology.tail=1", "Key 'tail' not in 'MorphologyConfig'"),
+        ("morphology.tail=1", "morphology.tail is not a config key; allowed here: body_width,"),
     ],
 )
 def test_urdf_app_bad_input(tmp_path, override, fragment):

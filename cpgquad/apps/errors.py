@@ -66,8 +66,7 @@ def composition_message(err: HydraException | OmegaConfBaseException) -> str:
     if isinstance(cause, ConfigAttributeError | ConfigKeyError) and cause.full_key:
         parent = cause.parent_node
         keys = [str(k) for k in parent if k != "hydra"] if isinstance(parent, DictConfig) else []
-        reason = cause.msg.splitlines()[0]
-        return f"{cause.full_key} is not a config key ({reason}); allowed here: {', '.join(keys)}"
+        return f"{cause.full_key} is not a config key; allowed here: {', '.join(keys)}"
     if isinstance(err, MissingConfigException) and err.options:
         options = sorted(o for o in err.options if not o.endswith("_schema"))
         return f"{str(err).splitlines()[0]}; choose one of: {', '.join(options)}"
