@@ -4,7 +4,8 @@ as far as the best classical gait, both scored under the evaluation protocol.
 
 Set-up of the main job (``cpg=mg90s``, the default physics), episodes of 200 RL steps as in
 ``experiment=quick``; the budget is ``experiment=quick``'s ``training.steps_per_morphology``
-for the first hand-set body. About 10 minutes of one core (the learner's updates dominate).
+for the first hand-set body. About 2 minutes of one core. It fails today (REPRODUCTION.md: at
+1000 steps the learned gait on the nominal body is below pace); it states the target.
 """
 
 from __future__ import annotations
