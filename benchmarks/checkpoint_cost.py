@@ -1,13 +1,14 @@
 """Checkpoint cost over a run whose D_pop grows 10x: last checkpoint / first one.
 
 A co-optimisation checkpoints after every outer iteration: ``model.zip``, the replay buffers
-(D_pop keeps every transition of the run, D_ind only the current body's) and the commit that
-drops what the new checkpoint no longer needs. This benchmark runs that sequence through the
-real :class:`~cpgquad.coopt.run_folder.RunFolder` and ``DualSAC.save_replay_buffers`` on
-``--iterations`` bodies of ``--rows`` transitions each (random transitions written into the
-buffers directly: the benchmark measures persistence, not learning), so D_pop grows from
-``rows`` to ``iterations x rows``. For context it also times the whole-file save of the filled
-buffers (what every checkpoint used to write) at the first and the last iteration.
+(D_pop keeps every transition of the run, D_ind only the current body's), the tables and
+``gait.json`` it publishes, and the commit that drops what the new checkpoint no longer needs.
+This benchmark runs that sequence through the real :class:`~cpgquad.coopt.run_folder.RunFolder`
+and ``DualSAC.save_replay_buffers`` on ``--iterations`` bodies of ``--rows`` transitions each
+(random transitions written into the buffers directly: the benchmark measures persistence, not
+learning), so D_pop grows from ``rows`` to ``iterations x rows``. For context it also times the
+whole-file save of the filled buffers (what every checkpoint used to write) at the first and the
+last iteration.
 
     python -m benchmarks.checkpoint_cost [--rows 1000] [--iterations 10] [--rounds 3]
 
@@ -27,10 +28,11 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
-from cpgquad import CPG_ENV_ID
+from cpgquad import CPG_ENV_ID, Morphology
 from cpgquad.agents import DualSAC, MorphologyPolicy
 from cpgquad.agents.buffers import stored_size
 from cpgquad.coopt.run_folder import RunFolder
+from cpgquad.gaits import CLASSICAL_GAITS, GaitRecord
 
 
 def add_rows(model: DualSAC, rows: int, rng: np.random.Generator) -> None:
@@ -76,6 +78,9 @@ def one_run(rows: int, iterations: int, seed: int) -> tuple[list[float], list[fl
             checkpoint.mkdir(parents=True)
             model.save(checkpoint / "model.zip")
             model.save_replay_buffers(checkpoint, folder.replay_log)
+            # the small files the loop publishes with every checkpoint (empty tables here)
+            GaitRecord.create(Morphology(), CLASSICAL_GAITS["trot"]).save(checkpoint / "gait.json")
+            folder.write_tables(checkpoint, [], [])
             folder.commit_checkpoint(iteration, {"completed_iterations": iteration + 1})
             checkpoint_times.append(time.perf_counter() - start)
             whole_times.append(whole_file_save(model, Path(tmp) / "whole.npz"))

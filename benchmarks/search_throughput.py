@@ -7,7 +7,10 @@ trot given as a plain function, which the evaluator keeps in this process and so
 actions and observations with the workers every RL step. Each simulation rate (mini-steps
 per second, summed over all candidates) is divided by the raw PyBullet rate of one process
 (``benchmarks.env_throughput.raw_rate``, in mini-steps of ``sim.substeps`` physics steps)
-times the number of workers, measured in the same run.
+times the number of workers, measured in the same run. As context it also prints pi_pop's rate
+against the env's own floor (servo command + raw stepping + the state reads the observation
+needs, ``benchmarks.env_throughput``) times the workers: the share lost to running the search
+rather than to the env's necessary work.
 
     python -m benchmarks.search_throughput [--workers 2] [--candidates 30] [--horizon 20]
 
@@ -55,6 +58,7 @@ def main() -> None:
         "pi_pop (in the workers)": ActorPolicy(agent.pop_policy),
     }
     ratios: dict[str, list[float]] = {name: [] for name in policies}
+    floor_ratios: list[float] = []
     with CandidateEvaluator(horizon=args.horizon, workers=args.workers) as evaluator:
         for policy in policies.values():  # start the workers, hand them pi_pop
             evaluator.evaluate(policy, bodies[: max(args.workers, 1)])
@@ -71,6 +75,13 @@ def main() -> None:
                     f"steps/s with {args.workers} workers | raw PyBullet {raw:9.0f} steps/s "
                     "(1 process)"
                 )
+            # the policy run last is pi_pop
+            floor = raw_rate(targets, robot, sim, read_state=True)
+            floor_ratios.append(sim_steps / elapsed / (floor * max(args.workers, 1)))
+    print(
+        "context, pi_pop: evaluation sim steps/s / (env floor: servo + raw + state reads, x "
+        f"workers) = {statistics.median(floor_ratios):.3f}"
+    )
     for name, values in ratios.items():
         print(
             f"{name}: evaluation sim steps/s / (raw PyBullet steps/s x workers) = "

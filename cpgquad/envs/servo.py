@@ -52,7 +52,6 @@ class ServoBank:
         self.stall_torque = robot.servo_max_torque
         self.no_load_speed = robot.servo_max_velocity
         self.deadband = robot.servo_deadband
-        self.lag = robot.servo_lag
         self.rate = 1.0 / robot.servo_lag  # the position loop's speed per rad of error
         self.frame_period = robot.servo_frame_period_us * 1e-6
         self.physics_dt = physics_dt

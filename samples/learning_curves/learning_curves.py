@@ -48,6 +48,10 @@ def body_factors(body: str) -> list[float]:
 
 
 KEYS = ("agent", "body", "seed", "cpg")
+VALIDATION_COLUMNS = ("validation_distance", "validation_distance_sd")
+VALIDATION_SEED_BASE = 20_000
+"""``--validation K`` scores every probed gait again on seeds 20000.. (neither training's nor
+the evaluation's), so that a best probe can be chosen without looking at its reported score."""
 
 
 def _setup(agent: str, cpg: str, body: str):
@@ -72,10 +76,13 @@ def _setup(agent: str, cpg: str, body: str):
 def _append(path: Path, row: dict) -> None:
     from cpgquad.training import PROBE_COLUMNS
 
-    with path.open("a", newline="") as handle:
+    with path.open("a+", newline="") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)  # the jobs of the pool append to one file
-        writer = csv.DictWriter(handle, fieldnames=[*KEYS, *PROBE_COLUMNS], extrasaction="ignore")
-        if handle.tell() == 0:
+        handle.seek(0)
+        header = handle.readline().strip()  # an existing file keeps its columns
+        names = header.split(",") if header else [*KEYS, *PROBE_COLUMNS, *VALIDATION_COLUMNS]
+        writer = csv.DictWriter(handle, fieldnames=names, extrasaction="ignore")
+        if not header:
             writer.writeheader()
         writer.writerow(row)
 
@@ -85,15 +92,38 @@ def _job(args: tuple) -> list[dict]:
 
     from cpgquad.training import learning_curve
 
-    agent_name, body, seed, cpg, steps, every, episode_steps, out = args
+    agent_name, body, seed, cpg, steps, every, episode_steps, validation, out = args
     th.set_num_threads(1)
     agent, env_kwargs = _setup(agent_name, cpg, body)
     keys = dict(zip(KEYS, (agent_name, body, seed, cpg), strict=True))
+    validate = _validator(env_kwargs, seed, validation) if validation else dict
     rows = learning_curve(
         agent, env_kwargs, seed, steps, every, episode_steps,
-        on_row=lambda row: _append(Path(out), {**keys, **row}),
+        on_row=lambda row: _append(Path(out), {**keys, **row, **validate(row)}),
     )  # fmt: skip
     return [{**keys, **row} for row in rows]
+
+
+def _validator(env_kwargs: dict, seed: int, count: int):
+    """row -> the validation columns of the row's gait: its mean and sd over ``count`` rollouts
+    on the validation seeds."""
+    from cpgquad.gaits import PHASE_NAMES
+    from cpgquad.gaits.search import score_gait
+    from cpgquad.morphology import Morphology
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, evaluation_seeds
+
+    seeds = evaluation_seeds(count, VALIDATION_SEED_BASE)
+    protocol = EvaluationProtocol(seeds, training_seeds=(seed,), min_seeds=count)
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    evaluator = CandidateEvaluator(kwargs, 100, 1.0, workers=0)
+    morphology = Morphology.coerce(env_kwargs["morphology"])
+
+    def validate(row: dict) -> dict:
+        gait = [row[name] for name in PHASE_NAMES]
+        summary = score_gait(evaluator, morphology, gait, protocol, 100)
+        return dict(zip(VALIDATION_COLUMNS, (summary.mean(), summary.sd()), strict=True))
+
+    return validate
 
 
 def _classical_rows(bodies: list[str], cpg: str) -> list[dict]:
@@ -123,9 +153,10 @@ def run(args: argparse.Namespace) -> None:
         for row in _classical_rows(args.bodies, args.cpg):
             _append(out, row)
     jobs = [
-        (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps, str(out))
+        (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps,
+         args.validation, str(out))
         for seed, body, agent in itertools.product(args.seeds, args.bodies, args.agents)
-    ]
+    ]  # fmt: skip
     started = time.monotonic()
     with mp.get_context("spawn").Pool(args.jobs) as pool:
         for rows in pool.imap_unordered(_job, jobs):
@@ -170,14 +201,15 @@ def plot(args: argparse.Namespace) -> None:
     print(f"wrote {args.figure}")
 
 
-def summary(args: argparse.Namespace) -> None:
-    """Markdown table: per body and agent, mean +- sd (n) over training seeds at each probe,
-    and the classical gaits as scored in the same file."""
+def _learned_and_classical(path: str):
     import pandas as pd
 
-    table = pd.read_csv(args.out)
+    table = pd.read_csv(path)
     classical = table[table["agent"].isin(["walk", "trot", "pace"])]
-    learned = table[~table.index.isin(classical.index)]
+    return table[~table.index.isin(classical.index)], classical
+
+
+def _print_table(learned, classical) -> None:
     steps = sorted(learned["rl_steps"].unique())
     print("| body | agent | " + " | ".join(f"{s} steps" for s in steps) + " |")
     print("| --- | --- |" + " --- |" * len(steps))
@@ -193,6 +225,29 @@ def summary(args: argparse.Namespace) -> None:
             f"{r.agent} {r.distance:.2f} ± {r.distance_sd:.2f}" for r in rows.itertuples()
         )
         print(f"| {body} | classical (5 rollouts) | {gaits} |" + " |" * (len(steps) - 1))
+
+
+def summary(args: argparse.Namespace) -> None:
+    """Markdown table: per body and agent, mean +- sd (n) over training seeds at each probe,
+    and the classical gaits as scored in the same file."""
+    _print_table(*_learned_and_classical(args.out))
+
+
+def select(args: argparse.Namespace) -> None:
+    """As ``summary``, but each training seed's value at a probe is the evaluation distance of
+    its best gait so far by the validation seeds (``run --validation K``): the gait a learner
+    would keep if it scored its probes on rollouts the report does not use."""
+    import pandas as pd
+
+    learned, classical = _learned_and_classical(args.out)
+    learned = learned.dropna(subset=["validation_distance"]).sort_values("rl_steps")
+    kept = []
+    for _, rows in learned.groupby(["agent", "body", "seed"], sort=False):
+        validation = rows["validation_distance"].to_numpy()
+        chosen = [rows.index[validation[: i + 1].argmax()] for i in range(len(rows))]
+        kept.append(rows.loc[chosen].assign(rl_steps=rows["rl_steps"].to_numpy()))
+    table = pd.concat(kept)
+    _print_table(table.assign(agent=table["agent"] + " (kept by validation)"), classical)
 
 
 def main() -> None:
@@ -213,14 +268,20 @@ def main() -> None:
     runner.add_argument("--episode-steps", type=int, default=200)
     runner.add_argument("--jobs", type=int, default=2)
     runner.add_argument("--classical", action="store_true", help="also score walk/trot/pace")
+    runner.add_argument(
+        "--validation", type=int, default=0, metavar="K",
+        help="also score each probed gait on K validation seeds (20000..): columns for `select`",
+    )  # fmt: skip
     runner.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter = sub.add_parser("plot")
     plotter.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter.add_argument("--figure", default=str(HERE / "curves.png"))
     summariser = sub.add_parser("summary")
     summariser.add_argument("--out", default=str(HERE / "curves.csv"))
+    selector = sub.add_parser("select")
+    selector.add_argument("--out", default=str(HERE / "curves.csv"))
     args = parser.parse_args()
-    {"run": run, "plot": plot, "summary": summary}[args.command](args)
+    {"run": run, "plot": plot, "summary": summary, "select": select}[args.command](args)
 
 
 if __name__ == "__main__":
