@@ -22,6 +22,7 @@ one constant gait per body: a probe of whether state feedback is what spreads th
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 import gymnasium as gym
 import numpy as np
@@ -29,8 +30,7 @@ import torch as th
 from learning_curves import _setup
 from stable_baselines3.common.monitor import Monitor
 
-from cpgquad.agents import DualSAC
-from cpgquad.agents.policies import MorphologyPolicy
+from cpgquad.agents import DualSAC, DualSACConfig
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.gaits import CLASSICAL_GAITS
 from cpgquad.gaits.learned import learned_gait, policy_phases
@@ -41,18 +41,15 @@ from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 GAIT_STEPS, STEPS, HOLD = 20, 100, 10
 
 
-def build(agent, env: gym.Env, seed: int, body_only: bool) -> DualSAC:
-    """``agent.build(env)``; with ``body_only`` every e_t entry is masked for both networks."""
-    if not body_only:
-        return agent.build(env, seed=seed)
-    kwargs = agent.learner_kwargs(seed, None, 0)
-    kwargs["policy_kwargs"]["features_extractor_kwargs"]["masked"] = tuple(
-        range(MORPHOLOGY_SLICE.start)
-    )
-    return DualSAC(
-        MorphologyPolicy, agent.learner_env(env), pop_buffer_size=agent.pop_buffer_size,
-        ind_pop_fraction=agent.ind_pop_fraction, **kwargs,
-    )  # fmt: skip
+class BodyOnly(DualSACConfig):
+    """The agent config, with every e_t entry masked for both networks (``--body-only``)."""
+
+    def learner_kwargs(self, *args) -> dict:
+        kwargs = super().learner_kwargs(*args)
+        kwargs["policy_kwargs"]["features_extractor_kwargs"]["masked"] = tuple(
+            range(MORPHOLOGY_SLICE.start)
+        )
+        return kwargs
 
 
 def critic_values(model: DualSAC, agent, env_kwargs: dict, gaits: dict) -> dict[str, float]:
@@ -85,7 +82,9 @@ def main() -> None:
     th.set_num_threads(1)
     agent, env_kwargs = _setup(args.agent, args.cpg, args.body)
     env = Monitor(gym.make(CPG_ENV_ID, max_episode_steps=200, **env_kwargs))
-    model = build(agent, env, args.seed, args.body_only)
+    if args.body_only:
+        agent = BodyOnly(**dataclasses.asdict(agent))
+    model = agent.build(env, seed=args.seed)
     model.learn(agent.learner_steps(args.steps))
     returns = [round(r) for r in env.get_episode_rewards()[-5:]]
     print(f"{args.agent} on {args.body}, {args.steps} RL steps; last episode returns {returns}")
