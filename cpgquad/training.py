@@ -5,10 +5,13 @@ cpgquad-train agent=sac env=vanilla morphology.hind_leg_length=1.2 total_timeste
 The Hydra run folder receives ``model.zip``, ``episodes.csv`` (one row per finished episode),
 ``tensorboard/``, with ``eval_freq`` SB3's ``EvalCallback`` output in ``eval/``
 (``evaluations.npz``, ``best_model.zip``) and with ``save_freq`` ``CheckpointCallback``'s
-models in ``checkpoints/`` (rl-zoo's ``--eval-freq`` and ``--save-freq``); on the CPG env also
-``gait.json``, the learned gait (:mod:`cpgquad.gaits.learned`), and ``evaluation.csv``, its
-distance under the evaluation protocol (mean and sd over the evaluation seeds, which training
-never used). ``episodes.csv`` is written as ``episodes.csv.part`` while training runs and
+models in ``checkpoints/`` (rl-zoo's ``--eval-freq`` and ``--save-freq``). On the CPG env the
+learned gait (:mod:`cpgquad.gaits.learned`) is probed every ``probe_every`` RL steps and at the
+end (``probes.csv``: its distance under the evaluation protocol, mean and sd over the evaluation
+seeds, which training never used); each probed gait is also scored on ``validation_seeds``
+further seeds, and the run keeps the best by those: ``gait.json``, ``evaluation.csv`` (its row)
+and ``kept_model.zip`` (the model it was read off). The evaluation seeds never take part in
+that choice. ``episodes.csv`` is written as ``episodes.csv.part`` while training runs and
 renamed once the model and the evaluation are saved, so a run that was stopped early is never
 mistaken for a complete one.
 """
@@ -16,6 +19,7 @@ mistaken for a complete one.
 from __future__ import annotations
 
 import csv
+import math
 import os
 import time
 from collections.abc import Callable, Mapping
@@ -37,7 +41,12 @@ from cpgquad.gaits import PHASE_NAMES, GaitRecord
 from cpgquad.gaits.learned import learned_gait
 from cpgquad.gaits.search import score_gait
 from cpgquad.morphology import Morphology
-from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, SeedSummary
+from cpgquad.rollouts import (
+    CandidateEvaluator,
+    EvaluationProtocol,
+    SeedSummary,
+    validation_protocol,
+)
 
 EPISODE_COLUMNS = (
     "episode", "total_timesteps", "return", "length", "distance", "wall_time_s",
@@ -48,6 +57,14 @@ PROBE_COLUMNS = (
     "energy", "energy_sd", "seeds", "fell",
 )  # fmt: skip
 """Columns of ``evaluation.csv`` and of a :class:`LearnedGaitProbe`'s rows."""
+KEEP_COLUMNS = (
+    "validation_distance", "validation_distance_sd", "kept_rl_steps", "kept_distance",
+    "kept_distance_sd",
+)  # fmt: skip
+"""More columns of a probe row with validation seeds: the probed gait's mean and sd over them,
+and the probe kept so far (the best by them): its RL steps and its evaluation distance."""
+KEPT_MODEL = "kept_model.zip"
+"""The model of the gait a ``cpgquad-train`` run kept (its ``gait.json``), beside ``model.zip``."""
 
 
 @dataclass
@@ -65,6 +82,8 @@ class TrainSettings:
     torch_threads: int | None = 1  # intra-op threads; null: torch's default
     evaluation_steps: int = 100  # RL steps of each rollout scoring the learned gait (CPG env)
     gait_steps: int = 20  # RL steps whose circular mean of phases is the learned gait
+    probe_every: int = 0  # CPG env: RL steps between scorings of the learned gait; 0: at the end
+    validation_seeds: int = 3  # CPG env: seeds choosing the probe kept; 0: the final policy's
 
     def __post_init__(self) -> None:
         for key in (
@@ -75,7 +94,7 @@ class TrainSettings:
             "gait_steps",
         ):
             require_whole(key, getattr(self, key))
-        for key in ("eval_freq", "save_freq", "verbose"):
+        for key in ("eval_freq", "save_freq", "verbose", "probe_every", "validation_seeds"):
             require_whole(key, getattr(self, key), 0)
         require_whole("torch_threads", self.torch_threads, allow_none=True)
 
@@ -143,8 +162,11 @@ class GaitScorer:
         gait = learned_gait(
             model, self.evaluator, self.morphology, self.protocol, self.network, self.gait_steps
         )
-        summary = score_gait(self.evaluator, self.morphology, gait, self.protocol, self.steps)
-        return tuple(gait.tolist()), summary
+        return tuple(gait.tolist()), self.score(gait)
+
+    def score(self, gait: Any) -> SeedSummary:
+        """The constant ``gait``'s rollouts under the protocol."""
+        return score_gait(self.evaluator, self.morphology, gait, self.protocol, self.steps)
 
     def row(self, model: Any, rl_steps: int, wall_time_s: float) -> dict[str, Any]:
         """One :data:`PROBE_COLUMNS` row for ``model`` after ``rl_steps`` RL steps."""
@@ -166,6 +188,14 @@ class LearnedGaitProbe(BaseCallback):
     ``rows`` collects :data:`PROBE_COLUMNS` rows; wall time counts training only (probing
     pauses the clock). With ``stop_at``, training stops once the mean distance reaches it;
     ``on_row`` receives each row as soon as it is measured (e.g. to append it to a file).
+
+    With ``validation`` (a scorer on the validation seeds, :func:`validation_protocol`), each
+    probed gait is also scored there and the probe keeps the best one so far by that score,
+    ``kept`` (its row); rows then carry :data:`KEEP_COLUMNS` too, and ``on_keep`` receives the
+    model whenever a new gait is kept (e.g. to save it). The learned gait of a policy swings
+    from probe to probe (by metres per 100 RL steps), so the kept gait is the run's best gait
+    chosen on rollouts its reported number does not use. ``final`` probes once more at the
+    end of training unless the last probe was there; ``every`` 0 probes only then.
     """
 
     def __init__(
@@ -175,29 +205,72 @@ class LearnedGaitProbe(BaseCallback):
         decision_steps: int = 1,
         stop_at: float | None = None,
         on_row: Callable[[dict[str, Any]], None] | None = None,
+        validation: GaitScorer | None = None,
+        on_keep: Callable[[Any], None] | None = None,
+        final: bool = False,
     ) -> None:
         super().__init__()
-        require_whole("probe every", every)
+        require_whole("probe every", every, 0)
         self.scorer, self.every, self.decision_steps = scorer, every, decision_steps
         self.stop_at, self.on_row = stop_at, on_row
+        self.validation, self.on_keep, self.final = validation, on_keep, final
         self.rows: list[dict[str, Any]] = []
+        self.kept: dict[str, Any] | None = None
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The columns of this probe's rows."""
+        return PROBE_COLUMNS + (KEEP_COLUMNS if self.validation is not None else ())
 
     def _on_training_start(self) -> None:
         self._started, self._paused = time.monotonic(), 0.0
-        self._next = self.every
+        self._next = self.every or math.inf
+
+    def _rl_steps(self) -> int:
+        return self.num_timesteps * self.decision_steps
 
     def _on_step(self) -> bool:
-        rl_steps = self.num_timesteps * self.decision_steps
-        if rl_steps < self._next:
+        if self._rl_steps() < self._next:
             return True
         self._next += self.every
+        row = self._probe()
+        return self.stop_at is None or row["distance"] < self.stop_at
+
+    def _on_training_end(self) -> None:
+        if self.final and (not self.rows or self.rows[-1]["rl_steps"] != self._rl_steps()):
+            self._probe()
+
+    def _probe(self) -> dict[str, Any]:
         paused = time.monotonic()
-        row = self.scorer.row(self.model, rl_steps, paused - self._started - self._paused)
+        row = self.scorer.row(self.model, self._rl_steps(), paused - self._started - self._paused)
+        if self.validation is not None:
+            row.update(self._keep(row))
         self.rows.append(row)
         if self.on_row is not None:
             self.on_row(row)
         self._paused += time.monotonic() - paused
-        return self.stop_at is None or row["distance"] < self.stop_at
+        return row
+
+    def close(self) -> None:
+        """Close the scorers' rollout envs."""
+        self.scorer.close()
+        if self.validation is not None:
+            self.validation.close()
+
+    def _keep(self, row: dict[str, Any]) -> dict[str, Any]:
+        summary = self.validation.score([row[name] for name in PHASE_NAMES])  # type: ignore[union-attr]
+        scores = {"validation_distance": summary.mean(), "validation_distance_sd": summary.sd()}
+        if self.kept is None or scores["validation_distance"] > self.kept["validation_distance"]:
+            self.kept = {**row, **scores}
+            if self.on_keep is not None:
+                self.on_keep(self.model)
+        kept = self.kept
+        return {
+            **scores,
+            "kept_rl_steps": kept["rl_steps"],
+            "kept_distance": kept["distance"],
+            "kept_distance_sd": kept["distance_sd"],
+        }
 
 
 @dataclass
@@ -251,18 +324,23 @@ class Training:
                     settings.save_freq, str(run_dir / "checkpoints"), name_prefix=agent.name
                 )
             )
-        model.learn(
-            agent.learner_steps(settings.total_timesteps)
-            if self.gait_env_kwargs is not None
-            else settings.total_timesteps,
-            callback=callbacks,
-            log_interval=settings.log_interval,
-            tb_log_name=agent.name,
-            progress_bar=settings.progress_bar,
-        )
+        probe = self._gait_probe(run_dir) if self.gait_env_kwargs is not None else None
+        try:
+            model.learn(
+                agent.learner_steps(settings.total_timesteps)
+                if probe is not None
+                else settings.total_timesteps,
+                callback=callbacks + ([probe] if probe is not None else []),
+                log_interval=settings.log_interval,
+                tb_log_name=agent.name,
+                progress_bar=settings.progress_bar,
+            )
+        finally:
+            if probe is not None:
+                probe.close()
         model.save(run_dir / "model.zip")
-        if self.gait_env_kwargs is not None:
-            self._score(model, run_dir)
+        if probe is not None:
+            self._write_gait(probe, run_dir)
         os.replace(partial, episodes)
         env.close()
         if eval_env is not None:
@@ -270,21 +348,37 @@ class Training:
         returns = [float(info["r"]) for info in model.ep_info_buffer][-10:]
         return float(np.mean(returns)) if returns else float("nan")
 
-    def _score(self, model: Any, run_dir: Path) -> None:
-        settings = self.settings
-        scorer = GaitScorer(
-            self.gait_env_kwargs,  # type: ignore[arg-type]
-            EvaluationProtocol(training_seeds=(settings.seed,)),
-            settings.evaluation_steps,
-            settings.gait_steps,
+    def _gait_probe(self, run_dir: Path) -> LearnedGaitProbe:
+        """The probe of the learned gait: every ``probe_every`` RL steps and at the end, into
+        ``probes.csv``; with validation seeds it keeps the best gait and saves its model."""
+        settings, env_kwargs = self.settings, self.gait_env_kwargs
+        assert env_kwargs is not None
+        training_seeds = (settings.seed,)
+        steps = (settings.evaluation_steps, settings.gait_steps)
+        validation = (
+            GaitScorer(env_kwargs, validation_protocol(settings.validation_seeds, training_seeds),
+                       *steps)
+            if settings.validation_seeds
+            else None
+        )  # fmt: skip
+        probe = LearnedGaitProbe(
+            GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=training_seeds), *steps),
+            settings.probe_every,
+            self.agent.decision_steps,
+            validation=validation,
+            on_keep=lambda model: model.save(run_dir / KEPT_MODEL),
+            final=True,
         )
-        try:
-            row = scorer.row(model, settings.total_timesteps, float("nan"))
-        finally:
-            scorer.close()
-        write_table(run_dir / "evaluation.csv", PROBE_COLUMNS, [row])
+        probe.on_row = lambda _: write_table(run_dir / "probes.csv", probe.columns, probe.rows)
+        return probe
+
+    def _write_gait(self, probe: LearnedGaitProbe, run_dir: Path) -> None:
+        """``evaluation.csv`` and ``gait.json``: the kept gait (the last probe's without
+        validation seeds), scored under the evaluation protocol when it was probed."""
+        row = {**probe.rows[-1], **(probe.kept or {})}
+        write_table(run_dir / "evaluation.csv", probe.columns, [row])
         GaitRecord.create(
-            scorer.morphology,
+            probe.scorer.morphology,
             [row[name] for name in PHASE_NAMES],
             cpg=self.gait_env_kwargs.get("cpg"),  # type: ignore[union-attr]
             name=f"learned_{self.agent.name}",
@@ -302,21 +396,28 @@ def learning_curve(
     evaluation_steps: int = 100,
     stop_at: float | None = None,
     on_row: Callable[[dict[str, Any]], None] | None = None,
+    validation: int = 0,
 ) -> list[dict[str, Any]]:
     """Train ``agent`` from scratch on the CPG env of ``env_kwargs`` (with its body) for
     ``rl_steps`` RL steps and score the learned gait every ``every`` RL steps.
 
     Returns the :data:`PROBE_COLUMNS` rows, one per probe (``wall_time_s`` is training time
     only); with ``stop_at``, training stops at the first probe whose mean distance reaches it;
-    ``on_row`` gets each row as it is measured.
+    ``on_row`` gets each row as it is measured. With ``validation`` seeds, each probed gait is
+    also scored on them and the rows carry the gait kept so far (:data:`KEEP_COLUMNS`).
     """
     env = Monitor(gym.make(CPG_ENV_ID, max_episode_steps=episode_steps, **env_kwargs))
     model = agent.build(env, seed=seed)
     scorer = GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=(seed,)), evaluation_steps)
-    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at, on_row)
+    validator = (
+        GaitScorer(env_kwargs, validation_protocol(validation, (seed,)), evaluation_steps)
+        if validation
+        else None
+    )
+    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at, on_row, validator)
     try:
         model.learn(agent.learner_steps(rl_steps), callback=probe)
     finally:
-        scorer.close()
+        probe.close()
         model.env.close()
     return probe.rows

@@ -30,7 +30,13 @@ from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES, GaitRecord
 from cpgquad.gaits.learned import circular_mean, learned_gait
 from cpgquad.gaits.search import ConstantPhases
 from cpgquad.morphology import XI_COLUMNS, Morphology
-from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, evaluation_seeds
+from cpgquad.rollouts import (
+    CandidateEvaluator,
+    EvaluationProtocol,
+    evaluation_seeds,
+    validation_protocol,
+)
+from cpgquad.training import KEPT_MODEL, learning_curve
 
 register_all()
 
@@ -218,8 +224,8 @@ def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> N
         train_cfg = compose(
             "train",
             overrides=["total_timesteps=8", "env.max_episode_steps=8", "gait_steps=3",
-                       "evaluation_steps=2", "agent.buffer_size=100",
-                       "agent.pop_buffer_size=100", *tiny],
+                       "evaluation_steps=2", "agent.buffer_size=100", "probe_every=4",
+                       "validation_seeds=2", "agent.pop_buffer_size=100", *tiny],
         )  # fmt: skip
     run = make_coopt(coopt_cfg, tmp_path / "coopt")
     rows = run.run()
@@ -246,9 +252,50 @@ def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> N
     training.run(tmp_path / "train")
     record = GaitRecord.load(tmp_path / "train" / "gait.json")
     trained = _reread(
-        tmp_path / "train" / "model.zip", Morphology(), dict(training.gait_env_kwargs), 3
+        tmp_path / "train" / KEPT_MODEL, Morphology(), dict(training.gait_env_kwargs), 3
     )
     assert list(record.phases) == pytest.approx(trained.tolist(), abs=1e-6)
     with (tmp_path / "train" / "evaluation.csv").open() as handle:
         evaluation = next(csv.DictReader(handle))
     assert int(evaluation["seeds"]) == 5 and float(evaluation["distance_sd"]) >= 0
+    with (tmp_path / "train" / "probes.csv").open() as handle:
+        probes = list(csv.DictReader(handle))
+    assert [int(p["rl_steps"]) for p in probes] == [4, 8]  # every probe_every, and the end
+    kept = max(probes, key=lambda p: float(p["validation_distance"]))
+    assert evaluation == {**probes[-1], **{k: kept[k] for k in kept if "kept" not in k}}
+
+
+# ---------------------------------------------------------------------- the kept gait
+def test_validation_seeds_are_neither_training_nor_evaluation_seeds() -> None:
+    protocol = validation_protocol(3, training_seeds=(0,))
+    assert protocol.seeds == (20_000, 20_001, 20_002)
+    assert not set(protocol.seeds) & set(evaluation_seeds())
+    with pytest.raises(ConfigError, match=r"seeds \[20001\] were used in training"):
+        validation_protocol(3, training_seeds=(20_001,))
+
+
+def test_kept_gait_is_the_best_probe_by_the_validation_seeds() -> None:
+    """Each probe's validation score is the mean of single-seed rollouts on 20000 and 20001
+    added up by hand, and the kept probe is the best so far by it, whatever its evaluation."""
+    th.set_num_threads(1)
+    body, steps = Morphology(), 2
+    agent = DualSACConfig(**TINY, pop_buffer_size=200)
+    rows = learning_curve(
+        agent, {"morphology": body}, 0, 12, 3, episode_steps=12, evaluation_steps=steps,
+        validation=2,
+    )  # fmt: skip
+    assert [r["rl_steps"] for r in rows] == [3, 6, 9, 12]
+    gaits = [tuple(r[n] for n in PHASE_NAMES) for r in rows]
+    assert len(set(gaits)) > 1  # training moved the gait, so there is a choice to make
+    with CandidateEvaluator(horizon=steps, discount=1.0) as evaluator:
+        for row, gait in zip(rows, gaits, strict=True):
+            singles = [
+                evaluator.evaluate(ConstantPhases(np.array(gait)), [body], steps, seeds=[s])[0]
+                for s in (20_000, 20_001)
+            ]
+            assert row["validation_distance"] == pytest.approx(
+                np.mean([e.distance for e in singles]), rel=1e-9
+            )
+    for i, row in enumerate(rows):
+        best = max(rows[: i + 1], key=lambda r: r["validation_distance"])
+        assert (row["kept_rl_steps"], row["kept_distance"]) == (best["rl_steps"], best["distance"])

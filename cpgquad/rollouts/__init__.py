@@ -15,6 +15,7 @@ from cpgquad.rollouts.protocol import (
     SeedSummary,
     evaluation_seeds,
     summarise,
+    validation_protocol,
 )
 
 __all__ = [
@@ -27,4 +28,5 @@ __all__ = [
     "SeedSummary",
     "evaluation_seeds",
     "summarise",
+    "validation_protocol",
 ]

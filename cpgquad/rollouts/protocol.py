@@ -25,6 +25,9 @@ MIN_REPORT_SEEDS = 5
 """Rollout seeds behind every reported mean (the seed-to-seed spread is about +-1 m)."""
 EVALUATION_SEED_BASE = 10_000
 """First evaluation seed; training uses the run seed (small numbers) and 32-bit hashes of it."""
+VALIDATION_SEED_BASE = 20_000
+"""First validation seed: rollouts that choose among a training run's gaits (which one it
+keeps), so that the evaluation seeds of the reported number never take part in the choice."""
 
 
 def evaluation_seeds(count: int = MIN_REPORT_SEEDS, base: int = EVALUATION_SEED_BASE) -> tuple:
@@ -115,6 +118,13 @@ class EvaluationProtocol:
             policy, [morphology] * len(self.seeds), horizon=horizon, seeds=self.seeds
         )
         return SeedSummary(self.seeds, tuple(rollouts))
+
+
+def validation_protocol(count: int, training_seeds: Iterable[int] = ()) -> EvaluationProtocol:
+    """The protocol of ``count`` validation seeds (from :data:`VALIDATION_SEED_BASE`): as many
+    as asked (they choose, they are not reported), refusing ``training_seeds``."""
+    seeds = evaluation_seeds(count, VALIDATION_SEED_BASE)
+    return EvaluationProtocol(seeds, tuple(training_seeds), min_seeds=count)
 
 
 def summarise(summaries: Sequence[SeedSummary], name: str = "distance") -> tuple[float, float]:

@@ -48,10 +48,6 @@ def body_factors(body: str) -> list[float]:
 
 
 KEYS = ("agent", "body", "seed", "cpg")
-VALIDATION_COLUMNS = ("validation_distance", "validation_distance_sd")
-VALIDATION_SEED_BASE = 20_000
-"""``--validation K`` scores every probed gait again on seeds 20000.. (neither training's nor
-the evaluation's), so that a best probe can be chosen without looking at its reported score."""
 
 
 def _setup(agent: str, cpg: str, body: str):
@@ -74,13 +70,13 @@ def _setup(agent: str, cpg: str, body: str):
 
 
 def _append(path: Path, row: dict) -> None:
-    from cpgquad.training import PROBE_COLUMNS
+    from cpgquad.training import KEEP_COLUMNS, PROBE_COLUMNS
 
     with path.open("a+", newline="") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)  # the jobs of the pool append to one file
         handle.seek(0)
         header = handle.readline().strip()  # an existing file keeps its columns
-        names = header.split(",") if header else [*KEYS, *PROBE_COLUMNS, *VALIDATION_COLUMNS]
+        names = header.split(",") if header else [*KEYS, *PROBE_COLUMNS, *KEEP_COLUMNS]
         writer = csv.DictWriter(handle, fieldnames=names, extrasaction="ignore")
         if not header:
             writer.writeheader()
@@ -96,34 +92,11 @@ def _job(args: tuple) -> list[dict]:
     th.set_num_threads(1)
     agent, env_kwargs = _setup(agent_name, cpg, body)
     keys = dict(zip(KEYS, (agent_name, body, seed, cpg), strict=True))
-    validate = _validator(env_kwargs, seed, validation) if validation else dict
     rows = learning_curve(
         agent, env_kwargs, seed, steps, every, episode_steps,
-        on_row=lambda row: _append(Path(out), {**keys, **row, **validate(row)}),
+        on_row=lambda row: _append(Path(out), {**keys, **row}), validation=validation,
     )  # fmt: skip
     return [{**keys, **row} for row in rows]
-
-
-def _validator(env_kwargs: dict, seed: int, count: int):
-    """row -> the validation columns of the row's gait: its mean and sd over ``count`` rollouts
-    on the validation seeds."""
-    from cpgquad.gaits import PHASE_NAMES
-    from cpgquad.gaits.search import score_gait
-    from cpgquad.morphology import Morphology
-    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, evaluation_seeds
-
-    seeds = evaluation_seeds(count, VALIDATION_SEED_BASE)
-    protocol = EvaluationProtocol(seeds, training_seeds=(seed,), min_seeds=count)
-    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
-    evaluator = CandidateEvaluator(kwargs, 100, 1.0, workers=0)
-    morphology = Morphology.coerce(env_kwargs["morphology"])
-
-    def validate(row: dict) -> dict:
-        gait = [row[name] for name in PHASE_NAMES]
-        summary = score_gait(evaluator, morphology, gait, protocol, 100)
-        return dict(zip(VALIDATION_COLUMNS, (summary.mean(), summary.sd()), strict=True))
-
-    return validate
 
 
 def _classical_rows(bodies: list[str], cpg: str) -> list[dict]:
@@ -233,20 +206,27 @@ def summary(args: argparse.Namespace) -> None:
     _print_table(*_learned_and_classical(args.out))
 
 
-def select(args: argparse.Namespace) -> None:
-    """As ``summary``, but each training seed's value at a probe is the evaluation distance of
-    its best gait so far by the validation seeds (``run --validation K``): the gait a learner
-    would keep if it scored its probes on rollouts the report does not use."""
+def kept_by_validation(learned):
+    """Per (agent, body, seed), each probe's row replaced by the row of the best probe so far
+    by ``validation_distance`` (keeping its own ``rl_steps``): what a learner that kept its best
+    gait by the validation seeds would report at each probe. Rows without validation dropped."""
     import pandas as pd
 
-    learned, classical = _learned_and_classical(args.out)
     learned = learned.dropna(subset=["validation_distance"]).sort_values("rl_steps")
     kept = []
     for _, rows in learned.groupby(["agent", "body", "seed"], sort=False):
         validation = rows["validation_distance"].to_numpy()
         chosen = [rows.index[validation[: i + 1].argmax()] for i in range(len(rows))]
         kept.append(rows.loc[chosen].assign(rl_steps=rows["rl_steps"].to_numpy()))
-    table = pd.concat(kept)
+    return pd.concat(kept) if kept else learned
+
+
+def select(args: argparse.Namespace) -> None:
+    """As ``summary``, but each training seed's value at a probe is the evaluation distance of
+    its best gait so far by the validation seeds (``run --validation K``): the gait a learner
+    would keep if it scored its probes on rollouts the report does not use."""
+    learned, classical = _learned_and_classical(args.out)
+    table = kept_by_validation(learned)
     _print_table(table.assign(agent=table["agent"] + " (kept by validation)"), classical)
 
 
@@ -270,7 +250,8 @@ def main() -> None:
     runner.add_argument("--classical", action="store_true", help="also score walk/trot/pace")
     runner.add_argument(
         "--validation", type=int, default=0, metavar="K",
-        help="also score each probed gait on K validation seeds (20000..): columns for `select`",
+        help="also score each probed gait on K validation seeds (20000..) and report the gait "
+        "kept by them (cpgquad.training.LearnedGaitProbe; `select` tabulates it)",
     )  # fmt: skip
     runner.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter = sub.add_parser("plot")

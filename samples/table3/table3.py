@@ -5,7 +5,9 @@ classical gaits as in ``cpgquad-gaits mode=pso``) once per ``--seeds`` and score
 gait under the evaluation protocol (5 rollout seeds the search never used); rows go to
 ``--out``. ``table`` joins those rows with a learning-curve CSV (``learning_curves.py``: the
 learned gaits at their last probe, one row per training seed, and the classical gaits scored
-the same way) and prints the table with Welch's t-test of each row against the learned gait.
+the same way) and prints the table with Welch's t-test of each row against the first learned
+row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
+gait kept by the validation seeds comes first.
 
 Samples: learned and PSO, one value per training / search seed (each the mean over the 5
 evaluation rollouts); a classical gait has no training, so its sample is its 5 rollouts.
@@ -26,7 +28,7 @@ from pathlib import Path
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE.parent / "learning_curves"))
 
-from learning_curves import _setup  # noqa: E402  (the same body and env set-up)
+from learning_curves import _setup, kept_by_validation  # noqa: E402  (the same set-up)
 
 
 def pso(args: argparse.Namespace) -> None:
@@ -83,9 +85,14 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
         runs = curves[curves["agent"] == agent]
         if runs.empty:
             continue
-        last = runs[runs["rl_steps"] == runs["rl_steps"].max()]["distance"]
-        label = f"learned ({agent}, {int(runs['rl_steps'].max())} RL steps)"
-        stats[label] = (last.mean(), last.std(ddof=1), len(last))
+        steps = int(runs["rl_steps"].max())
+        if "validation_distance" in runs and runs["validation_distance"].notna().any():
+            kept = kept_by_validation(runs)
+            kept = kept[kept["rl_steps"] == steps]["distance"]
+            label = f"learned ({agent}, {steps} RL steps, kept by validation)"
+            stats[label] = (kept.mean(), kept.std(ddof=1), len(kept))
+        last = runs[runs["rl_steps"] == steps]["distance"]
+        stats[f"learned ({agent}, {steps} RL steps)"] = (last.mean(), last.std(ddof=1), len(last))
     if Path(args.pso).is_file():
         pso_rows = pd.read_csv(args.pso)
         pso_rows = pso_rows[pso_rows["body"] == args.body]
