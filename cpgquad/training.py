@@ -82,7 +82,7 @@ class TrainSettings:
     torch_threads: int | None = 1  # intra-op threads; null: torch's default
     evaluation_steps: int = 100  # RL steps of each rollout scoring the learned gait (CPG env)
     gait_steps: int = 20  # RL steps whose circular mean of phases is the learned gait
-    probe_every: int = 0  # CPG env: RL steps between scorings of the learned gait; 0: at the end
+    probe_every: int = 10_000  # CPG env: RL steps between probes of the learned gait; 0: at end
     validation_seeds: int = 3  # CPG env: seeds choosing the probe kept; 0: the final policy's
 
     def __post_init__(self) -> None:

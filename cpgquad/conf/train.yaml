@@ -27,8 +27,9 @@ torch_threads: 1         # intra-op threads; 1 avoids thread contention on share
 evaluation_steps: 100    # env=cpg: RL steps of each of the 5 evaluation rollouts of the learned
                          # gait (10 s at cpg=paper, as the gait tables; evaluation.csv)
 gait_steps: 20           # RL steps whose circular mean of phases is the learned gait (as coopt)
-probe_every: 0           # env=cpg: RL steps between probes of the learned gait (probes.csv); 0: at
-                         # the end only
+probe_every: 10000       # env=cpg: RL steps between probes of the learned gait (probes.csv), as
+                         # eval_freq; 0: at the end only. A probe is ~820 RL steps of rollouts
+                         # (5 x 100 evaluation, 3 x 100 validation, 20 read-out): ~2 % of 10000
 validation_seeds: 3      # env=cpg: seeds (20000..) each probed gait is also scored on; the run keeps
                          # the best probe by them (gait.json, evaluation.csv, kept_model.zip): the
                          # learned gait swings by metres between probes. 0: the final policy's gait
