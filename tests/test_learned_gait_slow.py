@@ -1,11 +1,12 @@
 """Slow (deselected by default; ``python -m pytest -m slow tests/test_learned_gait_slow.py``):
-the default DualSAC, trained on the nominal body for the chosen budget, learns a gait at least
+the default DualSAC, trained on the nominal body for the chosen budget, delivers a gait at least
 as far as the best classical gait, both scored under the evaluation protocol.
 
-Set-up of the main job (``cpg=mg90s``, the default physics), episodes of 200 RL steps as in
-``experiment=quick``; the budget is ``experiment=quick``'s ``training.steps_per_morphology``
-for the first hand-set body. About 2 minutes of one core. It fails today (REPRODUCTION.md: at
-1000 steps the learned gait on the nominal body is below pace); it states the target.
+Set-up of the main job (``cpg=mg90s``, the default physics), episodes of 200 RL steps as the
+learning curves; the budget is ``experiment=quick``'s ``training.steps_per_morphology`` for the
+first hand-set body. The delivered gait is the one a run keeps: the learned gait probed every
+200 RL steps, the best by 3 validation seeds (``LearnedGaitProbe``), scored on the evaluation
+seeds. About 4 minutes of one core.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 from cpgquad.training import learning_curve
 
 QUICK = Path(cpgquad.__file__).parent / "conf" / "experiment" / "quick.yaml"
+PROBE_EVERY = 200  # RL steps between probes of the learned gait, as the learning curves
 
 
 def test_default_pytest_run_deselects_slow_tests() -> None:
@@ -55,6 +57,8 @@ def test_learned_gait_beats_the_best_classical_gait() -> None:
             name: score_gait(evaluator, env_kwargs["morphology"], phases, protocol, 100).mean()
             for name, phases in CLASSICAL_GAITS.items()
         }
-    learned = learning_curve(agent, env_kwargs, 0, budget, budget, episode_steps=200)[-1]
+    learned = learning_curve(
+        agent, env_kwargs, 0, budget, PROBE_EVERY, episode_steps=200, validation=3
+    )[-1]
     assert learned["rl_steps"] == budget
-    assert learned["distance"] >= max(classical.values()), (learned, classical)
+    assert learned["kept_distance"] >= max(classical.values()), (learned, classical)
