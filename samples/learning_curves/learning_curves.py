@@ -145,9 +145,10 @@ def plot(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    table = pd.read_csv(args.out)
-    classical = table[table["agent"].isin(["walk", "trot", "pace"])]
-    learned = table[~table.index.isin(classical.index)]
+    learned, classical = _learned_and_classical(args.out)
+    if args.kept:
+        kept = kept_by_validation(learned)
+        learned = pd.concat([learned, kept.assign(agent=kept["agent"] + " (kept)")])
     bodies = list(dict.fromkeys(learned["body"]))
     colours = {agent: f"C{i}" for i, agent in enumerate(sorted(learned["agent"].unique()))}
     figure, axes = plt.subplots(1, len(bodies), figsize=(4.5 * len(bodies), 3.6), sharey=True)
@@ -257,6 +258,9 @@ def main() -> None:
     plotter = sub.add_parser("plot")
     plotter.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter.add_argument("--figure", default=str(HERE / "curves.png"))
+    plotter.add_argument(
+        "--kept", action="store_true", help="also draw the gait each run keeps (see `select`)"
+    )
     summariser = sub.add_parser("summary")
     summariser.add_argument("--out", default=str(HERE / "curves.csv"))
     selector = sub.add_parser("select")
