@@ -13,7 +13,8 @@ batch_size: 256
 tau: 0.005                # target update weight
 gamma: 0.99
 train_freq: 1             # policy update every env step
-gradient_steps: 1
+gradient_steps: 1         # per RL step; 4 were no better (kept gait, 3 seeds x 2 bodies) at
+                          # twice the cost: samples/learning_curves/curves_validation.csv
 target_update_interval: 1
 net_arch: [256, 256]      # ReLU MLP of actor and critic (Fig. 4)
 xi_features: null         # xi FC width; null: half of e_t, so e_t : xi = 2 : 1

@@ -11,7 +11,8 @@ batch_size: 256
 tau: 0.005
 gamma: 0.99
 train_freq: 1
-gradient_steps: 1
+gradient_steps: 1         # per RL step; with dual_sac 4 were no better (kept gait, 3 seeds x 2
+                          # bodies) at twice the cost: samples/learning_curves/curves_validation.csv
 target_update_interval: 1
 net_arch: [256, 256]
 xi_features: null

@@ -7,8 +7,10 @@ defaults:
 iterations: 10
 training:
   steps_per_morphology: 1000   # RL steps on each body (5 hand-set + 10 searched = 15 bodies);
-                               # on the nominal body the default learner's gait first beat pace
-                               # at 1000 steps (1 seed, old physics: samples/learning_curves/);
+                               # the last probe's gait does not improve from 1000 to 2000 steps;
+                               # a kept gait (best probe by validation seeds, which coopt does
+                               # not do yet) does: 3.28 -> 3.61 m nominal, 3.70 -> 5.08 m on xi*
+                               # (5 seeds, samples/learning_curves/curves_validation.csv);
                                # Coadaptation trains 100 x 1000 steps per design: ~3.5 h here
   initial_steps_per_morphology: null  # same as later bodies: a cheaper later body (the
                                       # population network's head start) was not measured
