@@ -80,7 +80,7 @@ def one_run(rows: int, iterations: int, seed: int) -> tuple[list[float], list[fl
             model.save_replay_buffers(checkpoint, folder.replay_log)
             # the small files the loop publishes with every checkpoint (empty tables here)
             GaitRecord.create(Morphology(), CLASSICAL_GAITS["trot"]).save(checkpoint / "gait.json")
-            folder.write_tables(checkpoint, [], [])
+            folder.write_tables(checkpoint, [], [], [])
             folder.commit_checkpoint(iteration, {"completed_iterations": iteration + 1})
             checkpoint_times.append(time.perf_counter() - start)
             whole_times.append(whole_file_save(model, Path(tmp) / "whole.npz"))

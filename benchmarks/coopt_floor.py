@@ -6,8 +6,9 @@ trains on a searched body, evaluates it and searches the next one. Its wall time
 own ``time_iteration``) is divided by its floor, measured in the same process right after:
 
 - physics: the iteration's mini-steps at the raw PyBullet rate with the state reads the
-  observation needs (``benchmarks.env_throughput.raw_rate``); the candidates' share divided
-  by the evaluation workers, which step them in parallel;
+  observation needs (``benchmarks.env_throughput.raw_rate``); the share of the candidates and
+  of the gait probes' scoring rollouts divided by the evaluation workers, which step them in
+  parallel (a probe's gait read-out is one rollout);
 - learning: its gradient steps at DualSAC's measured time per gradient step
   (``DualSAC.train`` on the run's own buffers).
 
@@ -65,14 +66,20 @@ def main() -> None:
         run.run()
         iterations = rows(Path(tmp) / "run" / "iterations.csv")
         candidates = rows(Path(tmp) / "run" / "candidates.csv")
+        probes = rows(Path(tmp) / "run" / "probes.csv")
     row = iterations[1]
     settings, agent = run.settings, run.agent
     n = run.env_kwargs["cpg"].steps_per_cycle
     train_steps = int(row["timesteps"]) - int(iterations[0]["timesteps"])
     learning_starts = agent.learning_starts
     grad_steps = max(0, train_steps - max(0, learning_starts - int(iterations[0]["timesteps"])))
-    # the body's own pi_pop rollout may end early with a fall: the horizon is an upper bound
-    eval_steps = settings.evaluation.horizon + settings.evaluation.gait_steps
+    # a rollout may end early with a fall: its horizon is an upper bound of its steps
+    evaluation = settings.evaluation
+    eval_steps = evaluation.horizon
+    probed = sum(p["iteration"] == row["iteration"] for p in probes)
+    read_out_steps = probed * evaluation.gait_steps  # one rollout each, in turn
+    scored = probed * evaluation.validation_seeds + len(run.protocol.seeds)  # side by side
+    probe_rollout_steps = scored * evaluation.gait_rollout_steps
     searched = [c for c in candidates if c["iteration"] == row["iteration"]]
     candidate_steps = sum(int(c["steps"]) for c in searched)
     workers = max(1, settings.evaluation.workers)
@@ -87,13 +94,15 @@ def main() -> None:
 
     floors = {
         "training": train_steps * n / raw + grad_steps * per_grad,
+        "gait_probes": read_out_steps * n / raw + probe_rollout_steps * n / (raw * workers),
         "evaluation": eval_steps * n / raw,
         "search_rollouts": candidate_steps * n / (raw * workers),
     }
     print(
         f"iteration {row['iteration']}: {train_steps} RL steps trained ({grad_steps} gradient "
         f"steps at {1e3 * per_grad:.2f} ms), {len(searched)} candidates ({candidate_steps} RL "
-        f"steps over {workers} workers); raw + state reads {raw:.0f} mini-steps/s, N = {n}"
+        f"steps over {workers} workers), {probed} gait probes ({read_out_steps} RL steps read "
+        f"off, {probe_rollout_steps} scoring); raw + state reads {raw:.0f} mini-steps/s, N = {n}"
     )
     for part in TIME_PARTS:
         seconds = float(row[f"time_{part}"])

@@ -19,11 +19,9 @@ mistaken for a complete one.
 from __future__ import annotations
 
 import csv
-import math
 import os
-import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,31 +36,12 @@ from cpgquad.atomic import write_table
 from cpgquad.envs import CPG_ENV_ID
 from cpgquad.errors import require_whole
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
-from cpgquad.gaits.learned import learned_gait
-from cpgquad.gaits.search import score_gait
-from cpgquad.morphology import Morphology
-from cpgquad.rollouts import (
-    CandidateEvaluator,
-    EvaluationProtocol,
-    SeedSummary,
-    validation_protocol,
-)
+from cpgquad.gaits.probe import LearnedGaitProbe
 
 EPISODE_COLUMNS = (
     "episode", "total_timesteps", "return", "length", "distance", "wall_time_s",
     "agent", "env", "seed",
 )  # fmt: skip
-PROBE_COLUMNS = (
-    "rl_steps", "wall_time_s", *PHASE_NAMES, "distance", "distance_sd", "fitness", "fitness_sd",
-    "energy", "energy_sd", "seeds", "fell",
-)  # fmt: skip
-"""Columns of ``evaluation.csv`` and of a :class:`LearnedGaitProbe`'s rows."""
-KEEP_COLUMNS = (
-    "validation_distance", "validation_distance_sd", "kept_rl_steps", "kept_distance",
-    "kept_distance_sd",
-)  # fmt: skip
-"""More columns of a probe row with validation seeds: the probed gait's mean and sd over them,
-and the probe kept so far (the best by them): its RL steps and its evaluation distance."""
 KEPT_MODEL = "kept_model.zip"
 """The model of the gait a ``cpgquad-train`` run kept (its ``gait.json``), beside ``model.zip``."""
 
@@ -133,144 +112,6 @@ class EpisodeCSV(BaseCallback):
 
     def _on_training_end(self) -> None:
         self._file.close()
-
-
-@dataclass
-class GaitScorer:
-    """Reads the learned gait off a model and scores it under the evaluation protocol.
-
-    :param env_kwargs: the CPG env's ``gym.make`` kwargs, with the ``morphology`` to score on
-    :param protocol: evaluation seeds (and the training seeds they must avoid)
-    :param steps: RL steps of each scoring rollout
-    :param gait_steps: RL steps of the policy whose circular mean is the gait
-    :param network: DualSAC's ``individual`` or ``population`` network
-    """
-
-    env_kwargs: Mapping[str, Any]
-    protocol: EvaluationProtocol = field(default_factory=EvaluationProtocol)
-    steps: int = 100
-    gait_steps: int = 20
-    network: str = "individual"
-
-    def __post_init__(self) -> None:
-        kwargs = {k: v for k, v in self.env_kwargs.items() if k != "morphology"}
-        self.morphology = Morphology.coerce(self.env_kwargs.get("morphology"))
-        self.evaluator = CandidateEvaluator(kwargs, self.steps, 1.0, workers=0)
-
-    def __call__(self, model: Any) -> tuple[tuple[float, ...], SeedSummary]:
-        """The learned gait of ``model`` and its rollouts under the protocol."""
-        gait = learned_gait(
-            model, self.evaluator, self.morphology, self.protocol, self.network, self.gait_steps
-        )
-        return tuple(gait.tolist()), self.score(gait)
-
-    def score(self, gait: Any) -> SeedSummary:
-        """The constant ``gait``'s rollouts under the protocol."""
-        return score_gait(self.evaluator, self.morphology, gait, self.protocol, self.steps)
-
-    def row(self, model: Any, rl_steps: int, wall_time_s: float) -> dict[str, Any]:
-        """One :data:`PROBE_COLUMNS` row for ``model`` after ``rl_steps`` RL steps."""
-        gait, summary = self(model)
-        return {
-            "rl_steps": rl_steps,
-            "wall_time_s": wall_time_s,
-            **dict(zip(PHASE_NAMES, gait, strict=True)),
-            **summary.to_row(),
-        }
-
-    def close(self) -> None:
-        self.evaluator.close()
-
-
-class LearnedGaitProbe(BaseCallback):
-    """Every ``every`` RL steps of training, score the learned gait (a learning curve).
-
-    ``rows`` collects :data:`PROBE_COLUMNS` rows; wall time counts training only (probing
-    pauses the clock). With ``stop_at``, training stops once the mean distance reaches it;
-    ``on_row`` receives each row as soon as it is measured (e.g. to append it to a file).
-
-    With ``validation`` (a scorer on the validation seeds, :func:`validation_protocol`), each
-    probed gait is also scored there and the probe keeps the best one so far by that score,
-    ``kept`` (its row); rows then carry :data:`KEEP_COLUMNS` too, and ``on_keep`` receives the
-    model whenever a new gait is kept (e.g. to save it). The learned gait of a policy swings
-    from probe to probe (by metres per 100 RL steps), so the kept gait is the run's best gait
-    chosen on rollouts its reported number does not use. ``final`` probes once more at the
-    end of training unless the last probe was there; ``every`` 0 probes only then.
-    """
-
-    def __init__(
-        self,
-        scorer: GaitScorer,
-        every: int,
-        decision_steps: int = 1,
-        stop_at: float | None = None,
-        on_row: Callable[[dict[str, Any]], None] | None = None,
-        validation: GaitScorer | None = None,
-        on_keep: Callable[[Any], None] | None = None,
-        final: bool = False,
-    ) -> None:
-        super().__init__()
-        require_whole("probe every", every, 0)
-        self.scorer, self.every, self.decision_steps = scorer, every, decision_steps
-        self.stop_at, self.on_row = stop_at, on_row
-        self.validation, self.on_keep, self.final = validation, on_keep, final
-        self.rows: list[dict[str, Any]] = []
-        self.kept: dict[str, Any] | None = None
-
-    @property
-    def columns(self) -> tuple[str, ...]:
-        """The columns of this probe's rows."""
-        return PROBE_COLUMNS + (KEEP_COLUMNS if self.validation is not None else ())
-
-    def _on_training_start(self) -> None:
-        self._started, self._paused = time.monotonic(), 0.0
-        self._next = self.every or math.inf
-
-    def _rl_steps(self) -> int:
-        return self.num_timesteps * self.decision_steps
-
-    def _on_step(self) -> bool:
-        if self._rl_steps() < self._next:
-            return True
-        self._next += self.every
-        row = self._probe()
-        return self.stop_at is None or row["distance"] < self.stop_at
-
-    def _on_training_end(self) -> None:
-        if self.final and (not self.rows or self.rows[-1]["rl_steps"] != self._rl_steps()):
-            self._probe()
-
-    def _probe(self) -> dict[str, Any]:
-        paused = time.monotonic()
-        row = self.scorer.row(self.model, self._rl_steps(), paused - self._started - self._paused)
-        if self.validation is not None:
-            row.update(self._keep(row))
-        self.rows.append(row)
-        if self.on_row is not None:
-            self.on_row(row)
-        self._paused += time.monotonic() - paused
-        return row
-
-    def close(self) -> None:
-        """Close the scorers' rollout envs."""
-        self.scorer.close()
-        if self.validation is not None:
-            self.validation.close()
-
-    def _keep(self, row: dict[str, Any]) -> dict[str, Any]:
-        summary = self.validation.score([row[name] for name in PHASE_NAMES])  # type: ignore[union-attr]
-        scores = {"validation_distance": summary.mean(), "validation_distance_sd": summary.sd()}
-        if self.kept is None or scores["validation_distance"] > self.kept["validation_distance"]:
-            self.kept = {**row, **scores}
-            if self.on_keep is not None:
-                self.on_keep(self.model)
-        kept = self.kept
-        return {
-            **scores,
-            "kept_rl_steps": kept["rl_steps"],
-            "kept_distance": kept["distance"],
-            "kept_distance_sd": kept["distance_sd"],
-        }
 
 
 @dataclass
@@ -353,19 +194,14 @@ class Training:
         ``probes.csv``; with validation seeds it keeps the best gait and saves its model."""
         settings, env_kwargs = self.settings, self.gait_env_kwargs
         assert env_kwargs is not None
-        training_seeds = (settings.seed,)
-        steps = (settings.evaluation_steps, settings.gait_steps)
-        validation = (
-            GaitScorer(env_kwargs, validation_protocol(settings.validation_seeds, training_seeds),
-                       *steps)
-            if settings.validation_seeds
-            else None
-        )  # fmt: skip
-        probe = LearnedGaitProbe(
-            GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=training_seeds), *steps),
+        probe = LearnedGaitProbe.for_body(
+            env_kwargs,
+            settings.seed,
             settings.probe_every,
             self.agent.decision_steps,
-            validation=validation,
+            steps=settings.evaluation_steps,
+            gait_steps=settings.gait_steps,
+            validation_seeds=settings.validation_seeds,
             on_keep=lambda model: model.save(run_dir / KEPT_MODEL),
             final=True,
         )
@@ -375,7 +211,7 @@ class Training:
     def _write_gait(self, probe: LearnedGaitProbe, run_dir: Path) -> None:
         """``evaluation.csv`` and ``gait.json``: the kept gait (the last probe's without
         validation seeds), scored under the evaluation protocol when it was probed."""
-        row = {**probe.rows[-1], **(probe.kept or {})}
+        row = probe.kept_row()
         write_table(run_dir / "evaluation.csv", probe.columns, [row])
         GaitRecord.create(
             probe.scorer.morphology,
@@ -401,20 +237,24 @@ def learning_curve(
     """Train ``agent`` from scratch on the CPG env of ``env_kwargs`` (with its body) for
     ``rl_steps`` RL steps and score the learned gait every ``every`` RL steps.
 
-    Returns the :data:`PROBE_COLUMNS` rows, one per probe (``wall_time_s`` is training time
-    only); with ``stop_at``, training stops at the first probe whose mean distance reaches it;
-    ``on_row`` gets each row as it is measured. With ``validation`` seeds, each probed gait is
-    also scored on them and the rows carry the gait kept so far (:data:`KEEP_COLUMNS`).
+    Returns the :data:`~cpgquad.gaits.probe.PROBE_COLUMNS` rows, one per probe
+    (``wall_time_s`` is training time only); with ``stop_at``, training stops at the first
+    probe whose mean distance reaches it; ``on_row`` gets each row as it is measured. With
+    ``validation`` seeds, each probed gait is also scored on them and the rows carry the gait
+    kept so far (:data:`~cpgquad.gaits.probe.KEEP_COLUMNS`).
     """
     env = Monitor(gym.make(CPG_ENV_ID, max_episode_steps=episode_steps, **env_kwargs))
     model = agent.build(env, seed=seed)
-    scorer = GaitScorer(env_kwargs, EvaluationProtocol(training_seeds=(seed,)), evaluation_steps)
-    validator = (
-        GaitScorer(env_kwargs, validation_protocol(validation, (seed,)), evaluation_steps)
-        if validation
-        else None
+    probe = LearnedGaitProbe.for_body(
+        env_kwargs,
+        seed,
+        every,
+        agent.decision_steps,
+        steps=evaluation_steps,
+        validation_seeds=validation,
+        stop_at=stop_at,
+        on_row=on_row,
     )
-    probe = LearnedGaitProbe(scorer, every, agent.decision_steps, stop_at, on_row, validator)
     try:
         model.learn(agent.learner_steps(rl_steps), callback=probe)
     finally:

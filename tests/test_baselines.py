@@ -18,7 +18,7 @@ from cpgquad.config import make_coopt, make_searcher, register_all
 from cpgquad.coopt import CoOptimization, NullTracker
 from cpgquad.morphology import MORPHOLOGY_FIELDS, Morphology, MorphologyBounds
 from cpgquad.observation import OBS_ENV_DIM
-from cpgquad.rollouts import Evaluation
+from cpgquad.rollouts import ActorPolicy, Evaluation
 from cpgquad.search import searchers
 from cpgquad.search.coadapt import CoadaptSearcher
 from cpgquad.search.pso import PSOSearcher
@@ -67,13 +67,16 @@ def co_optimization(
     )
 
 
-def tables(folder: Path) -> tuple[list[str], str, str]:
+def tables(folder: Path) -> tuple[list[str], str, str, str]:
     iterations = (folder / "iterations.csv").read_text().splitlines()
     header = iterations[0].split(",")
     # the columns that measure time differ from run to run
     timed = {k for k, name in enumerate(header) if name == "wall_time" or name.startswith("time_")}
     rows = [",".join(v for k, v in enumerate(r.split(",")) if k not in timed) for r in iterations]
-    return rows, (folder / "candidates.csv").read_text(), (folder / "gait.json").read_text()
+    candidates, probes, gait = (
+        (folder / name).read_text() for name in ("candidates.csv", "probes.csv", "gait.json")
+    )
+    return rows, candidates, probes, gait
 
 
 def csv_rows(path: Path) -> list[dict[str, str]]:
@@ -128,9 +131,10 @@ def test_pso_killed_in_mid_search_repeats_that_search_identically(uninterrupted,
     evaluate, calls = run.evaluator.evaluate, []
 
     def dies_in_the_second_generation_of_iteration_2(policy, candidates, horizon=None, **kw):
-        calls.append(len(candidates))
-        # iteration 0: xi + gait (2 calls); 1: xi, gait, 2 generations; 2: xi, gait, 1st gen.
-        if len(calls) == 2 + 4 + 3 + 1:
+        if isinstance(policy, ActorPolicy):  # pi_pop's rollouts; the gait probes' are not
+            calls.append(len(candidates))
+        # pi_pop in iteration 0: xi (1 call); 1: xi, 2 generations; 2: xi, 1st generation
+        if len(calls) == 1 + 3 + 2 + 1:
             raise Interrupted
         return evaluate(policy, candidates, horizon, **kw)
 

@@ -10,13 +10,16 @@ import subprocess
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
 from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_coopt, register_all
-from cpgquad.gaits import GaitRecord
-from cpgquad.morphology import MORPHOLOGY_FIELDS
+from cpgquad.gaits import PHASE_NAMES, GaitRecord
+from cpgquad.gaits.search import ConstantPhases
+from cpgquad.morphology import MORPHOLOGY_FIELDS, XI_COLUMNS, Morphology
+from cpgquad.rollouts import CandidateEvaluator, evaluation_seeds
 from cpgquad.search import searchers
 
 SMOKE = ["experiment=smoke", "iterations=4"]  # 2 hand-set + 4 searched bodies
@@ -24,11 +27,17 @@ DOCUMENTED_ITERATION_COLUMNS = [
     "iteration", "phase", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6", "fitness",
     "episode_return", "distance", "energy", "mechanical_energy", "cost_of_transport",
     "training_return", "training_episodes",
-    "phase_fl", "phase_fr", "phase_hl", "phase_hr", "candidates", "best_candidate_fitness",
-    "timesteps", "wall_time", "time_training", "time_evaluation", "time_search_rollouts",
-    "time_search_proposals", "time_checkpoint", "time_tracking", "time_iteration",
+    "phase_fl", "phase_fr", "phase_hl", "phase_hr", "gait_distance", "gait_distance_sd",
+    "gait_validation_distance", "gait_rl_steps", "candidates", "best_candidate_fitness",
+    "timesteps", "wall_time", "time_training", "time_gait_probes", "time_evaluation",
+    "time_search_rollouts", "time_search_proposals", "time_checkpoint", "time_tracking",
+    "time_iteration",
 ]  # fmt: skip
 TIME_PARTS = [c for c in DOCUMENTED_ITERATION_COLUMNS if c.startswith("time_")][:-1]
+DOCUMENTED_PROBE_COLUMNS = [
+    "iteration", "rl_steps", "phase_fl", "phase_fr", "phase_hl", "phase_hr",
+    "validation_distance", "validation_distance_sd", "kept_rl_steps",
+]  # fmt: skip
 DOCUMENTED_CANDIDATE_COLUMNS = [
     "iteration", "candidate", "optimizer", "xi1", "xi2", "xi3", "xi4", "xi5", "xi6",
     "fitness", "episode_return", "distance", "energy", "steps", "fell", "mechanical_energy",
@@ -116,6 +125,56 @@ def test_smoke_run_writes_the_documented_files(smoke_run):
     assert [c["rows"] for c in manifest["buffers"]["ind"]["chunks"]] == [24]
 
 
+def test_each_body_keeps_its_best_probe_by_the_validation_seeds(smoke_run, tmp_path):
+    """probes.csv holds pi_ind's gait every probe_every (12) RL steps of each body's 24; the
+    body's gait is the first best probe by validation distance, and its gait_distance is the
+    mean of 5 single-seed rollouts on the evaluation seeds, added up here by hand."""
+    iterations = table(smoke_run / "iterations.csv")
+    probes = table(smoke_run / "probes.csv")
+    assert list(probes[0]) == DOCUMENTED_PROBE_COLUMNS
+    assert [(p["iteration"], p["rl_steps"]) for p in probes] == [
+        (str(i), str(k)) for i in range(6) for k in (12, 24)]  # fmt: skip
+    for row in iterations:
+        own = [p for p in probes if p["iteration"] == row["iteration"]]
+        kept = max(own, key=lambda p: float(p["validation_distance"]))  # max: the first best
+        assert [row[n] for n in PHASE_NAMES] == [kept[n] for n in PHASE_NAMES]
+        assert row["gait_rl_steps"] == kept["rl_steps"] == own[-1]["kept_rl_steps"]
+        assert row["gait_validation_distance"] == kept["validation_distance"]
+    row = iterations[-1]
+    body = Morphology.from_array([float(row[c]) for c in XI_COLUMNS])
+    gait = ConstantPhases(np.array([float(row[n]) for n in PHASE_NAMES]))
+    register_all()
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        env_kwargs = make_coopt(compose("coopt", overrides=SMOKE), tmp_path).evaluator.env_kwargs
+    singles = []
+    with CandidateEvaluator(env_kwargs, horizon=4, discount=1.0) as evaluator:
+        for seed in evaluation_seeds():
+            singles.append(evaluator.evaluate(gait, [body], 4, seeds=[seed])[0].distance)
+    assert float(row["gait_distance"]) == pytest.approx(np.mean(singles), rel=1e-6)
+    assert float(row["gait_distance_sd"]) == pytest.approx(np.std(singles, ddof=1), rel=1e-6)
+    record = GaitRecord.load(smoke_run / "gait.json")
+    best = max(iterations, key=lambda r: float(r["fitness"]))
+    assert record.metrics["gait_distance"] == pytest.approx(float(best["gait_distance"]))
+
+
+def test_probing_the_gait_leaves_training_and_search_as_they_were(smoke_run, tmp_path):
+    """Without validation seeds the body's gait is its final policy's, read once; the probes
+    draw no randomness training uses, so fitness, returns and the search are the same."""
+    folder = tmp_path / "final_gait_only"
+    result = coopt(*SMOKE, "evaluation.validation_seeds=0", f"hydra.run.dir={folder}",
+                   cwd=tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    probed, final_only = table(smoke_run / "iterations.csv"), table(folder / "iterations.csv")
+    same = ["fitness", "training_return", "timesteps", *(f"xi{k}" for k in range(1, 7))]
+    assert [[r[c] for c in same] for r in final_only] == [[r[c] for c in same] for r in probed]
+    assert table(folder / "candidates.csv") == table(smoke_run / "candidates.csv")
+    probes = table(folder / "probes.csv")
+    assert [p["rl_steps"] for p in probes] == ["24"] * 6 and not probes[0]["validation_distance"]
+    assert [r["gait_rl_steps"] for r in final_only] == ["24"] * 6
+    for row, probe in zip(final_only, probes, strict=True):
+        assert [row[n] for n in PHASE_NAMES] == [probe[n] for n in PHASE_NAMES]
+
+
 def test_the_cost_breakdown_adds_up_to_each_iterations_wall_time(smoke_run):
     rows = table(smoke_run / "iterations.csv")
     for row in rows:
@@ -123,6 +182,7 @@ def test_the_cost_breakdown_adds_up_to_each_iterations_wall_time(smoke_run):
         total = float(row["time_iteration"])
         assert min(parts) >= 0 and abs(sum(parts) - total) <= 0.05 * total, row
         assert float(row["time_training"]) > 0 and float(row["time_checkpoint"]) > 0
+        assert float(row["time_gait_probes"]) > 0
         assert (float(row["time_search_rollouts"]) > 0) == (int(row["candidates"]) > 0)
     assert float(rows[0]["time_tracking"]) == 0  # the first row has no earlier row to write
     assert all(float(r["time_tracking"]) > 0 for r in rows[1:])
@@ -206,6 +266,7 @@ def test_kill_9_then_resume_ends_like_an_uninterrupted_run(smoke_run, tmp_path):
     assert without_wall_time(table(folder / "iterations.csv")) == without_wall_time(
         table(smoke_run / "iterations.csv"))  # fmt: skip
     assert table(folder / "candidates.csv") == table(smoke_run / "candidates.csv")
+    assert table(folder / "probes.csv") == table(smoke_run / "probes.csv")
     assert (folder / "gait.json").read_text() == (smoke_run / "gait.json").read_text()
 
 
@@ -294,6 +355,18 @@ def test_bad_overrides_end_with_a_clear_error(tmp_path, args, fragment):
         (
             ["experiment=smoke", "initial_morphologies=[[1,1,1,1,1,1.5]]"],
             "hind_leg_radius = 1.5 is outside",
+        ),
+        (
+            ["experiment=smoke", "evaluation.probe_every=-1"],
+            "evaluation.probe_every = -1 must be a whole number >= 0",
+        ),
+        (
+            ["experiment=smoke", "evaluation.validation_seeds=-2"],
+            "evaluation.validation_seeds = -2 must be a whole number >= 0",
+        ),
+        (
+            ["experiment=smoke", "seed=20001"],
+            "seeds [20001] were used in training",
         ),
         (
             ["experiment=smoke", "torch_threads=0"],

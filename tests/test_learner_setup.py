@@ -28,6 +28,7 @@ from cpgquad.config import make_coopt, make_gait_experiment, make_training, regi
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES, GaitRecord
 from cpgquad.gaits.learned import circular_mean, learned_gait
+from cpgquad.gaits.probe import GaitScorer, LearnedGaitProbe
 from cpgquad.gaits.search import ConstantPhases
 from cpgquad.morphology import XI_COLUMNS, Morphology
 from cpgquad.rollouts import (
@@ -212,13 +213,16 @@ def _reread(model_path: Path, body: Morphology, env_kwargs: dict, steps: int) ->
 
 
 def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> None:
-    """Each app's phases are learned_gait of the model it saved (hence one definition)."""
+    """Each app's phases are learned_gait of the model it saved (hence one definition); the
+    co-optimisation probes only at the end of each body here, so its kept gait is the final
+    model's (the keep rule itself: test_coopt and the kept-gait tests below)."""
     tiny = ["agent.net_arch=[8,8]", "agent.batch_size=4", "agent.learning_starts=4"]
     with initialize_config_module("cpgquad.conf", version_base="1.3"):
         coopt_cfg = compose(
             "coopt",
             overrides=["experiment=smoke", "iterations=1", "initial_morphologies=[[1,1,1,1,1,1]]",
-                       "evaluation.gait_steps=3", "training.steps_per_morphology=8",
+                       "evaluation.gait_steps=3", "evaluation.probe_every=0",
+                       "training.steps_per_morphology=8",
                        "training.initial_steps_per_morphology=12", *tiny],
         )  # fmt: skip
         train_cfg = compose(
@@ -272,6 +276,15 @@ def test_validation_seeds_are_neither_training_nor_evaluation_seeds() -> None:
     assert not set(protocol.seeds) & set(evaluation_seeds())
     with pytest.raises(ConfigError, match=r"seeds \[20001\] were used in training"):
         validation_protocol(3, training_seeds=(20_001,))
+
+
+def test_a_probe_that_does_not_score_each_gait_needs_validation_seeds() -> None:
+    scorer = GaitScorer.on_body({"morphology": Morphology()}, EvaluationProtocol())
+    with pytest.raises(ConfigError, match="does not score each gait needs validation seeds"):
+        LearnedGaitProbe(scorer, 10, score_each=False)
+    with pytest.raises(ConfigError, match="probe every = -1 must be a whole number >= 0"):
+        LearnedGaitProbe(scorer, -1)
+    scorer.close()
 
 
 def test_kept_gait_is_the_best_probe_by_the_validation_seeds() -> None:

@@ -34,6 +34,11 @@ evaluation:
   discount: 0.99              # gamma of eq 30
   workers: 2                  # processes stepping candidates (0: in the main process)
   gait_steps: 20              # RL steps of pi_ind whose circular mean of phases is the learned gait
+  gait_rollout_steps: 100     # RL steps of each rollout scoring a learned gait (as cpgquad-train)
+  probe_every: 250            # RL steps of a body's training between probes of pi_ind's gait (0: end)
+  validation_seeds: 3         # rollouts (seeds 20000..) scoring each probe; the body keeps the best
+                              # (phase_*, gait.json; the gait swings by metres between probes) and
+                              # scores it on the 5 evaluation seeds (gait_distance). 0: final gait
 torch_threads: 1
 trust: false                # true only for a run folder from a trusted source: lets the pickled
                             # entries of its model.zip run (never needed for folders cpgquad wrote)

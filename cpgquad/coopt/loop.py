@@ -1,7 +1,8 @@
 """Algorithm 1: co-optimisation of morphology and gait with DualSAC and a morphology searcher.
 
-Per outer iteration: ``start_morphology(xi)`` (lines 3-5) -> train on xi (lines 6-18) ->
-evaluate xi with pi_pop -> search the next xi with pi_pop rollouts as fitness (lines 19-26)
+Per outer iteration: ``start_morphology(xi)`` (lines 3-5) -> train on xi (lines 6-18), probing
+pi_ind's learned gait and keeping the best by the validation seeds (:mod:`cpgquad.gaits.probe`)
+-> evaluate xi with pi_pop -> search the next xi with pi_pop rollouts as fitness (lines 19-26)
 -> xi_new = argmax (line 27). The first ``len(initial_morphologies)`` iterations train on the
 hand-set bodies (the paper's five) and search only after the last of them.
 
@@ -13,6 +14,7 @@ as an uninterrupted one (same machine, same config).
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import math
 import signal
@@ -35,7 +37,7 @@ from cpgquad.agents.phases import phases_from_actions
 from cpgquad.coopt.job import plain, resume_changes
 from cpgquad.coopt.progress import progress_line
 from cpgquad.coopt.requeue import JOB_ID_KEY, is_slurm_requeue, slurm_job_id
-from cpgquad.coopt.run_folder import RunFolder
+from cpgquad.coopt.run_folder import PROBE_COLUMNS, RunFolder
 from cpgquad.coopt.settings import CoOptSettings
 from cpgquad.coopt.timing import Stopwatch
 from cpgquad.coopt.tracking import NullTracker
@@ -43,9 +45,14 @@ from cpgquad.cpg import CPGParams
 from cpgquad.envs import CPG_ENV_ID, SimParams
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
-from cpgquad.gaits.learned import learned_gait
+from cpgquad.gaits.probe import GaitScorer, LearnedGaitProbe
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
-from cpgquad.rollouts import ActorPolicy, CandidateEvaluator, EvaluationProtocol
+from cpgquad.rollouts import (
+    ActorPolicy,
+    CandidateEvaluator,
+    EvaluationProtocol,
+    validation_protocol,
+)
 from cpgquad.search import MorphologySearcher, derived_seed
 
 _LOGGER = logging.getLogger("cpgquad.coopt")
@@ -123,6 +130,11 @@ class CoOptimization:
         # candidates (and each iteration's row) get one rollout, at the first evaluation seed;
         # the learner's envs are reset with the run seed, which the protocol refuses to reuse
         self.protocol = EvaluationProtocol(training_seeds=(settings.seed,))
+        self.validation = (
+            validation_protocol(evaluation.validation_seeds, (settings.seed,))
+            if evaluation.validation_seeds
+            else None
+        )
         self.evaluator = CandidateEvaluator(
             env_kwargs={k: v for k, v in self.env_kwargs.items() if k != "morphology"},
             horizon=evaluation.horizon,
@@ -255,12 +267,37 @@ class CoOptimization:
         with watch.part("search_proposals"):
             return self.searcher.best()
 
+    def _gait_probe(self, xi: Morphology) -> LearnedGaitProbe:
+        """The probe of pi_ind's gait on ``xi``: with validation seeds, every ``probe_every``
+        RL steps and at the end, scored on them only (the kept gait is scored on the
+        evaluation seeds once, after training); without, the final gait, scored."""
+        evaluation = self.settings.evaluation
+        scorer = functools.partial(
+            GaitScorer,
+            self.evaluator,
+            xi,
+            steps=evaluation.gait_rollout_steps,
+            gait_steps=evaluation.gait_steps,
+        )
+        decision_steps = self.agent_config.decision_steps
+        if self.validation is None:
+            return LearnedGaitProbe(scorer(self.protocol), 0, decision_steps, final=True)
+        return LearnedGaitProbe(
+            scorer(self.protocol),
+            evaluation.probe_every,
+            decision_steps,
+            validation=scorer(self.validation),
+            final=True,
+            score_each=False,
+        )
+
     # ------------------------------------------------------------------ the loop
     def _iteration(
         self, iteration: int, xi: Morphology, watch: Stopwatch
-    ) -> tuple[dict, list[dict], Morphology]:
+    ) -> tuple[dict, list[dict], list[dict], Morphology]:
         settings = self.settings
         episodes = _EpisodeReturns()
+        probe = self._gait_probe(xi)
         with watch.part("training"):
             self.agent.set_random_seed(derived_seed(settings.seed, iteration, "train"))
             self.agent.start_morphology(xi)
@@ -270,19 +307,18 @@ class CoOptimization:
                 self.agent_config.learner_steps(
                     settings.training.steps(initial=iteration < len(self.initial))
                 ),
-                callback=episodes,
+                callback=[episodes, probe],
                 reset_num_timesteps=False,
                 tb_log_name="dual_sac",
                 progress_bar=settings.training.progress_bar,
             )
+        watch.move(probe.probing_s, "training", "gait_probes")
+        with watch.part("gait_probes"):
+            gait = probe.kept_row()
         with watch.part("evaluation"):
             # one copy of pi_pop for the body and the search: the workers receive it once
             pi_pop = ActorPolicy(self.agent.pop_policy, phases_from_actions)
             evaluation = self.evaluator.evaluate(pi_pop, [xi])[0]
-            gait = learned_gait(
-                self.agent, self.evaluator, xi, self.protocol, "individual",
-                settings.evaluation.gait_steps,
-            )  # fmt: skip
         n_init = len(self.initial)
         searching = n_init - 1 <= iteration < self.total - 1
         xi_new = self._search(iteration, watch, pi_pop) if searching else xi
@@ -303,12 +339,20 @@ class CoOptimization:
             ),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
-            **dict(zip(PHASE_NAMES, gait.tolist(), strict=True)),
+            **{name: gait[name] for name in PHASE_NAMES},
+            "gait_distance": gait["distance"],
+            "gait_distance_sd": gait["distance_sd"],
+            "gait_validation_distance": gait.get("validation_distance", math.nan),
+            "gait_rl_steps": gait["rl_steps"],
             "candidates": len(candidates),
             "best_candidate_fitness": max((c["fitness"] for c in candidates), default=math.nan),
             "timesteps": self.agent.num_timesteps,
         }
-        return row, candidates, xi_new
+        probes = [
+            {"iteration": iteration, **{k: p.get(k, "") for k in PROBE_COLUMNS[1:]}}
+            for p in probe.rows
+        ]
+        return row, candidates, probes, xi_new
 
     def run(self) -> list[dict]:
         """Run (or continue) the co-optimisation; returns the iteration rows."""
@@ -329,13 +373,13 @@ class CoOptimization:
             self.tracker.close()
 
     def _run(self) -> list[dict]:
-        start, rows, candidates, xi_new = self._restore()
+        start, rows, candidates, probes, xi_new = self._restore()
         wall_before = float(rows[-1]["wall_time"]) if rows else 0.0
         started = time.monotonic()
         watch = Stopwatch()
         for iteration in range(start, self.total):
             xi = self.initial[iteration] if iteration < len(self.initial) else xi_new
-            row, new_candidates, xi_new = self._iteration(iteration, xi, watch)
+            row, new_candidates, new_probes, xi_new = self._iteration(iteration, xi, watch)
             with self._writing_checkpoint():
                 with watch.part("checkpoint"):
                     self._save_state(iteration, [*rows, row])
@@ -343,8 +387,9 @@ class CoOptimization:
                 row["wall_time"] = wall_before + time.monotonic() - started
                 rows.append(row)
                 candidates.extend(new_candidates)
+                probes.extend(new_probes)
                 with watch.part("tracking"):
-                    self._commit(iteration, rows, candidates, xi_new)
+                    self._commit(iteration, rows, candidates, probes, xi_new)
             with watch.part("tracking"):
                 self.tracker.log_iteration(row, xi_new)
                 elapsed = time.monotonic() - started
@@ -376,14 +421,23 @@ class CoOptimization:
             [float(best[c]) for c in PHASE_NAMES],
             cpg=self.evaluator.env_kwargs["cpg"],
             name=f"coopt_iteration_{best['iteration']}",
-            metrics={k: float(best[k]) for k in ("fitness", "distance", "energy")},
+            metrics={
+                k: float(best[k])
+                for k in ("fitness", "distance", "energy", "gait_distance", "gait_distance_sd")
+            },
         ).save(folder / self.folder.gait_json.name)
 
     def _commit(
-        self, iteration: int, rows: list[dict], candidates: list[dict], xi_new: Morphology
+        self,
+        iteration: int,
+        rows: list[dict],
+        candidates: list[dict],
+        probes: list[dict],
+        xi_new: Morphology,
     ) -> None:
         """Write the tables and publish the iteration's checkpoint as the last completed one."""
-        self.folder.write_tables(self.folder.checkpoint_dir(iteration), rows, candidates)
+        folder = self.folder.checkpoint_dir(iteration)
+        self.folder.write_tables(folder, rows, candidates, probes)
         self.folder.commit_checkpoint(
             iteration,
             {
@@ -395,10 +449,10 @@ class CoOptimization:
         )
         self._latest = self.folder.latest_checkpoint()
 
-    def _restore(self) -> tuple[int, list[dict], list[dict], Morphology]:
+    def _restore(self) -> tuple[int, list[dict], list[dict], list[dict], Morphology]:
         latest = self._latest
         if latest is None:
-            return 0, [], [], self.initial[0]
+            return 0, [], [], [], self.initial[0]
         folder, state = latest
         completed = int(state["completed_iterations"])
         env = self.agent.get_env()
@@ -411,7 +465,7 @@ class CoOptimization:
         )
         self.agent.load_replay_buffers(folder)
         self.searcher.load_state_dict(state["searcher"])
-        rows, candidates = self.folder.read_tables(folder)
+        rows, candidates, probes = self.folder.read_tables(folder)
         self.log(
             f"resuming {self.run_dir} after iteration {completed - 1} "
             f"({completed}/{self.total} done)"
@@ -420,6 +474,7 @@ class CoOptimization:
             completed,
             rows,
             candidates,
+            probes,
             Morphology.from_array(state["xi_new"], bounds=self.bounds),
         )
 

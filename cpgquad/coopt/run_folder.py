@@ -5,6 +5,7 @@ Layout (one Hydra output folder per run)::
     .hydra/                 the composed config (Hydra)
     iterations.csv          one row per completed outer iteration (ITERATION_COLUMNS)
     candidates.csv          one row per evaluated candidate (CANDIDATE_COLUMNS)
+    probes.csv              one row per probe of a body's learned gait (PROBE_COLUMNS)
     gait.json               the best morphology so far with its learned gait
     job.json                the run's configuration (written before any work), its SLURM
                             job id, and the overrides each resume applied
@@ -64,7 +65,11 @@ ITERATION_COLUMNS = [
     "cost_of_transport",  # mechanical_energy / (m g |distance|); inf if it did not move
     "training_return",  # mean return of the training episodes finished in this iteration
     "training_episodes",  # how many finished
-    *PHASE_NAMES,  # phase_fl ... phase_hr: the gait pi_ind settles on (rad)
+    *PHASE_NAMES,  # phase_fl ... phase_hr: the body's learned gait, the probe it kept (rad)
+    "gait_distance",  # m that gait covers in evaluation.gait_rollout_steps RL steps, mean over
+    "gait_distance_sd",  # the 5 evaluation seeds, and its sample sd
+    "gait_validation_distance",  # its mean over the validation seeds, which chose it
+    "gait_rl_steps",  # RL steps into the body's training at which it was read off
     "candidates",  # how many candidates the search evaluated after this iteration
     "best_candidate_fitness",  # the fitness of xi_new among them (nan if none)
     "timesteps",  # total RL steps collected so far
@@ -85,11 +90,19 @@ CANDIDATE_COLUMNS = [
     "mechanical_energy",
     "cost_of_transport",
 ]
+PROBE_COLUMNS = [
+    "iteration",  # the outer iteration whose training the probe ran in
+    "rl_steps",  # RL steps into that body's training
+    *PHASE_NAMES,  # the learned gait of pi_ind there
+    "validation_distance",  # m, mean over the validation seeds (empty without them)
+    "validation_distance_sd",
+    "kept_rl_steps",  # the probe kept so far (the best by the validation seeds)
+]
 
 LATEST = "latest.json"
 LOCK = ".lock"
 STATE = "state.json"
-TABLES = ("iterations.csv", "candidates.csv")
+TABLES = ("iterations.csv", "candidates.csv", "probes.csv")
 CHECKPOINT_PREFIXES = ("iteration-", "iter-")
 """Checkpoint folder names: ``iteration-NNNN``, and ``iter-NNNN`` of runs from before it."""
 PUBLISHED = (*TABLES, "gait.json")
@@ -199,15 +212,21 @@ class RunFolder:
             os.close(fd)
 
     def write_tables(
-        self, folder: Path, iterations: Sequence[dict], candidates: Sequence[dict]
+        self,
+        folder: Path,
+        iterations: Sequence[dict],
+        candidates: Sequence[dict],
+        probes: Sequence[dict],
     ) -> None:
-        """Write both CSV tables (atomically) into the checkpoint ``folder``."""
+        """Write the CSV tables (atomically) into the checkpoint ``folder``."""
+        write_table(folder / TABLES[2], PROBE_COLUMNS, probes)
         write_table(folder / TABLES[1], CANDIDATE_COLUMNS, candidates)
         write_table(folder / TABLES[0], ITERATION_COLUMNS, iterations)
 
-    def read_tables(self, folder: Path) -> tuple[list[dict], list[dict]]:
-        """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`)."""
-        return _read(folder / TABLES[0]), _read(folder / TABLES[1])
+    def read_tables(self, folder: Path) -> tuple[list[dict], list[dict], list[dict]]:
+        """The rows of the tables of the checkpoint ``folder`` (checked by :meth:`restore`):
+        iterations, candidates and probes (none in a checkpoint from before ``probes.csv``)."""
+        return _read(folder / TABLES[0]), _read(folder / TABLES[1]), _read(folder / TABLES[2])
 
     @property
     def replay_log(self) -> Path:

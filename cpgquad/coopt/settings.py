@@ -44,8 +44,13 @@ class TrainingConfig:
 @dataclass
 class EvaluationConfig:
     """Fitness of a candidate: one deterministic pi_pop rollout (eq 30), reset with the first
-    evaluation seed of :class:`~cpgquad.rollouts.EvaluationProtocol` (never a training seed).
+    evaluation seed of :class:`~cpgquad.rollouts.EvaluationProtocol` (never a training seed);
+    and each body's learned gait, the one its training keeps (:mod:`cpgquad.gaits.probe`).
 
+    The gait of pi_ind is read off every ``probe_every`` RL steps of a body's training and at
+    its end, scored on ``validation_seeds`` rollouts, and the best by them is the body's gait
+    (``phase_*``, ``gait.json``), scored once more on the 5 evaluation seeds
+    (``gait_distance``). ``validation_seeds`` 0 gives the gait of the body's final policy.
     ``horizon``, ``discount`` and ``workers`` are checked by the
     :class:`~cpgquad.rollouts.CandidateEvaluator` they configure.
     """
@@ -54,9 +59,15 @@ class EvaluationConfig:
     discount: float = 0.99  # gamma of eq 30; 1.0 for the plain return
     workers: int = 2  # processes stepping candidate envs (0: in this process)
     gait_steps: int = 20  # RL steps of pi_ind whose circular mean is the learned gait
+    gait_rollout_steps: int = 100  # RL steps of each rollout scoring a learned gait
+    probe_every: int = 250  # RL steps of a body's training between probes (0: at its end only)
+    validation_seeds: int = 3  # rollouts (seeds 20000..) that choose the kept probe
 
     def __post_init__(self) -> None:
         require_whole("evaluation.gait_steps", self.gait_steps)
+        require_whole("evaluation.gait_rollout_steps", self.gait_rollout_steps)
+        require_whole("evaluation.probe_every", self.probe_every, 0)
+        require_whole("evaluation.validation_seeds", self.validation_seeds, 0)
 
 
 @dataclass

@@ -8,7 +8,8 @@ from contextlib import contextmanager
 
 TIME_PARTS = (
     "training",  # start_morphology + DualSAC.learn on the body (Alg. 1 lines 3-18)
-    "evaluation",  # the pi_pop rollout of the body (eq 30) and the pi_ind gait read-out
+    "gait_probes",  # the learned gait's probes during training and the kept gait's scoring
+    "evaluation",  # the pi_pop rollout of the body (eq 30)
     "search_rollouts",  # the candidates' pi_pop rollouts (the evaluator)
     "search_proposals",  # the searcher's own work: GP fits and suggestions, samplers, surrogate
     "checkpoint",  # model.zip, the new replay-buffer rows, gait.json
@@ -32,13 +33,24 @@ class Stopwatch:
     @contextmanager
     def part(self, name: str) -> Iterator[None]:
         """Time the ``with`` block as (more of) part ``name``."""
-        if name not in self._parts:
-            raise KeyError(f"unknown time part {name!r}; known: {', '.join(TIME_PARTS)}")
+        self._known(name)
         start = time.perf_counter()
         try:
             yield
         finally:
             self._parts[name] += time.perf_counter() - start
+
+    def move(self, seconds: float, source: str, target: str) -> None:
+        """Count ``seconds`` timed as part ``source`` as part ``target`` instead (work done
+        inside the other part's block, e.g. the gait probes SB3 calls during training)."""
+        self._known(source)
+        self._known(target)
+        self._parts[source] -= seconds
+        self._parts[target] += seconds
+
+    def _known(self, name: str) -> None:
+        if name not in self._parts:
+            raise KeyError(f"unknown time part {name!r}; known: {', '.join(TIME_PARTS)}")
 
     def lap(self) -> dict[str, float]:
         """The ``time_*`` columns (s) since the last lap (or construction); starts a new lap."""

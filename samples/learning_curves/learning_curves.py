@@ -70,7 +70,7 @@ def _setup(agent: str, cpg: str, body: str):
 
 
 def _append(path: Path, row: dict) -> None:
-    from cpgquad.training import KEEP_COLUMNS, PROBE_COLUMNS
+    from cpgquad.gaits.probe import KEEP_COLUMNS, PROBE_COLUMNS
 
     with path.open("a+", newline="") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)  # the jobs of the pool append to one file
@@ -210,7 +210,11 @@ def summary(args: argparse.Namespace) -> None:
 def kept_by_validation(learned):
     """Per (agent, body, seed), each probe's row replaced by the row of the best probe so far
     by ``validation_distance`` (keeping its own ``rl_steps``): what a learner that kept its best
-    gait by the validation seeds would report at each probe. Rows without validation dropped."""
+    gait by the validation seeds would report at each probe. Rows without validation dropped.
+
+    This is ``LearnedGaitProbe``'s rule (the first best ``validation_distance`` so far) rebuilt
+    from the rows, because most runs in ``curves_validation.csv`` (3 of the 5 dual_sac seeds, all
+    gradient_steps=4 runs) were scored on the validation seeds before the probe wrote ``kept_*``."""
     import pandas as pd
 
     learned = learned.dropna(subset=["validation_distance"]).sort_values("rl_steps")
@@ -252,7 +256,7 @@ def main() -> None:
     runner.add_argument(
         "--validation", type=int, default=0, metavar="K",
         help="also score each probed gait on K validation seeds (20000..) and report the gait "
-        "kept by them (cpgquad.training.LearnedGaitProbe; `select` tabulates it)",
+        "kept by them (cpgquad.gaits.probe.LearnedGaitProbe; `select` tabulates it)",
     )  # fmt: skip
     runner.add_argument("--out", default=str(HERE / "curves.csv"))
     plotter = sub.add_parser("plot")

@@ -7,11 +7,11 @@ defaults:
 iterations: 10
 training:
   steps_per_morphology: 1000   # RL steps on each body (5 hand-set + 10 searched = 15 bodies);
-                               # the last probe's gait does not improve from 1000 to 2000 steps;
-                               # a kept gait (best probe by validation seeds, which coopt does
-                               # not do yet) does: 3.28 -> 3.61 m nominal, 3.70 -> 5.08 m on xi*
-                               # (5 seeds, samples/learning_curves/curves_validation.csv);
-                               # Coadaptation trains 100 x 1000 steps per design: ~3.5 h here
+                               # the kept gait (best probe by validation seeds) gains from 2000:
+                               # 3.28 -> 3.61 m nominal, 3.70 -> 5.08 m on xi* (5 seeds,
+                               # samples/learning_curves/curves_validation.csv), at twice the
+                               # main job's time; Coadaptation trains 100 x 1000 steps per
+                               # design: ~3.5 h here
   initial_steps_per_morphology: null  # same as later bodies: a cheaper later body (the
                                       # population network's head start) was not measured
   episode_steps: 80            # 20 s episodes (one RL step = one 4 Hz cycle = 0.25 s)

@@ -13,6 +13,8 @@ evaluation:
   horizon: 4
   workers: 0
   gait_steps: 2
+  gait_rollout_steps: 4
+  probe_every: 12
 agent:
   learning_starts: 8
   batch_size: 8
