@@ -3,7 +3,8 @@
 Runs a real ``cpgquad-coopt`` (composed from the package's configs, ``experiment=quick`` by
 default) on one hand-set body plus two searched ones, and takes the middle iteration: it
 trains on a searched body, evaluates it and searches the next one. Its wall time (the loop's
-own ``time_iteration``) is divided by its floor, measured in the same process right after:
+own ``time_iteration``) is divided by its floor, measured in the same process right after
+(each rate the best of ``--repeats`` timings):
 
 - physics: the iteration's mini-steps at the raw PyBullet rate with the state reads the
   observation needs (``benchmarks.env_throughput.raw_rate``); the share of the candidates and
@@ -44,10 +45,18 @@ def rows(path: Path) -> list[dict]:
         return list(csv.DictReader(handle))
 
 
+def _time_gradient_steps(agent, steps: int) -> float:
+    """Seconds per gradient step of ``agent`` over ``steps`` of them."""
+    start = time.perf_counter()
+    agent.train(steps, batch_size=agent.batch_size)
+    return (time.perf_counter() - start) / steps
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--experiment", default="quick")
     parser.add_argument("--grad-steps", type=int, default=100, help="timed gradient steps")
+    parser.add_argument("--repeats", type=int, default=3, help="timings of each floor (best kept)")
     parser.add_argument("overrides", nargs="*", help="more cpgquad-coopt overrides")
     args = parser.parse_args()
     register_all()
@@ -86,11 +95,14 @@ def main() -> None:
 
     cpg = CPG(**dataclasses.asdict(run.env_kwargs["cpg"]))
     targets = np.tile(cpg.cycle(CLASSICAL_GAITS["trot"]), (40, 1))
-    raw = raw_rate(targets, run.env_kwargs["robot"], run.env_kwargs["sim"], read_state=True)
+    # a floor is the fastest of a few timings: on a shared machine one timing can run at half
+    # speed (an unlucky one made a quiet run's ratio 0.58)
+    raw = max(
+        raw_rate(targets, run.env_kwargs["robot"], run.env_kwargs["sim"], read_state=True)
+        for _ in range(args.repeats)
+    )
     agent.train(10, batch_size=agent.batch_size)  # warm-up
-    start = time.perf_counter()
-    agent.train(args.grad_steps, batch_size=agent.batch_size)
-    per_grad = (time.perf_counter() - start) / args.grad_steps
+    per_grad = min(_time_gradient_steps(agent, args.grad_steps) for _ in range(args.repeats))
 
     floors = {
         "training": train_steps * n / raw + grad_steps * per_grad,

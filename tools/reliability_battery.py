@@ -74,7 +74,7 @@ def run(folder: Path, *overrides: str, resume: bool = False) -> None:
 def shown(folder: Path) -> dict[str, str]:
     """The results a run folder shows, without wall times."""
     result = {}
-    for name in ("iterations.csv", "candidates.csv", "gait.json"):
+    for name in ("iterations.csv", "candidates.csv", "probes.csv", "gait.json"):
         path = folder / name
         text = path.read_text() if path.exists() else ""
         if name == "iterations.csv" and text:
@@ -192,6 +192,8 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None]]] = [
     ("candidates.csv cut", lambda f: _cut(f / "candidates.csv")),
     ("candidates.csv last row dropped", lambda f: _drop_last_row(f / "candidates.csv")),
     ("candidates.csv fitness edited", lambda f: _edit_cell(f / "candidates.csv", "fitness", "9")),
+    ("probes.csv removed", lambda f: (f / "probes.csv").unlink()),
+    ("probes.csv cut", lambda f: _cut(f / "probes.csv")),
     ("gait.json removed", lambda f: (f / "gait.json").unlink()),
     ("gait.json cut", lambda f: _cut(f / "gait.json")),
     ("journal torn last line", _append("optuna.journal", '{"op_code": 4, "trial')),
