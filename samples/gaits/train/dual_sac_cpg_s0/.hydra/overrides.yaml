@@ -1,7 +1,5 @@
 - agent=dual_sac
 - env=cpg
 - env.max_episode_steps=100
-- total_timesteps=1500
+- total_timesteps=1000
 - seed=0
-- agent.buffer_size=100000
-- agent.pop_buffer_size=100000

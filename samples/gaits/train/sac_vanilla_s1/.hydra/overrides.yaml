@@ -3,4 +3,3 @@
 - env.max_episode_steps=2400
 - total_timesteps=24000
 - seed=1
-- agent.buffer_size=100000

@@ -1,0 +1,5 @@
+- agent=dual_sac
+- env=cpg
+- env.max_episode_steps=100
+- total_timesteps=1000
+- seed=4

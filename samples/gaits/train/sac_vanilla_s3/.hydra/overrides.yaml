@@ -1,0 +1,5 @@
+- agent=sac
+- env=vanilla
+- env.max_episode_steps=2400
+- total_timesteps=24000
+- seed=3
