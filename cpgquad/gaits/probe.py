@@ -112,7 +112,8 @@ class LearnedGaitProbe(BaseCallback):
     whenever a new gait is kept (e.g. to save it). Without ``score_each`` (it needs
     ``validation``) a probe costs only its validation rollouts, and :meth:`kept_row` scores
     the kept gait once at the end. ``final`` probes once more at the end of training unless
-    the last probe was there; ``every`` 0 probes only then.
+    the last probe was there; ``every`` 0 probes only then. Use one probe per ``learn()``
+    call: its rows, kept gait and clock belong to that call.
     """
 
     def __init__(

@@ -1,5 +1,5 @@
 # @package _global_
-# The README's main job: a real, small co-optimisation (about 10 minutes on 2 cores).
+# The README's main job: a real, small co-optimisation (about 25 minutes on 2 quiet cores).
 defaults:
   # The servo-feasible CPG (4 Hz), so that the main job's gait.json goes straight to
   # cpgquad-export and the robot; the library's and the other apps' default stays the paper's.
