@@ -314,7 +314,7 @@ class CoOptimization:
             )
         watch.move(probe.probing_s, "training", "gait_probes")
         with watch.part("gait_probes"):
-            gait = probe.kept_row()
+            kept = probe.kept_row()
         with watch.part("evaluation"):
             # one copy of pi_pop for the body and the search: the workers receive it once
             pi_pop = ActorPolicy(self.agent.pop_policy, phases_from_actions)
@@ -339,11 +339,11 @@ class CoOptimization:
             ),
             "training_return": float(np.mean(episodes.returns)) if episodes.returns else math.nan,
             "training_episodes": len(episodes.returns),
-            **{name: gait[name] for name in PHASE_NAMES},
-            "gait_distance": gait["distance"],
-            "gait_distance_sd": gait["distance_sd"],
-            "gait_validation_distance": gait.get("validation_distance", math.nan),
-            "gait_rl_steps": gait["rl_steps"],
+            **{name: kept[name] for name in PHASE_NAMES},
+            "gait_distance": kept["distance"],
+            "gait_distance_sd": kept["distance_sd"],
+            "gait_validation_distance": kept.get("validation_distance", math.nan),
+            "gait_rl_steps": kept["rl_steps"],
             "candidates": len(candidates),
             "best_candidate_fitness": max((c["fitness"] for c in candidates), default=math.nan),
             "timesteps": self.agent.num_timesteps,

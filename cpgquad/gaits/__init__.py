@@ -2,8 +2,9 @@
 
 Leg order everywhere is the paper's i = 1..4: FL, FR, HL, HR. This module holds the light
 pieces (no simulation); :mod:`cpgquad.gaits.search` (PSO over the phases),
-:mod:`cpgquad.gaits.contacts` (stance/swing traces) and :mod:`cpgquad.gaits.experiment` (what
-``cpgquad-gaits`` runs) step the env.
+:mod:`cpgquad.gaits.contacts` (stance/swing traces), :mod:`cpgquad.gaits.probe` (the learned
+gait's probes during training, and the gait a run keeps) and :mod:`cpgquad.gaits.experiment`
+(what ``cpgquad-gaits`` runs) step the env.
 """
 
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
