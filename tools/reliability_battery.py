@@ -166,6 +166,11 @@ def _latest(folder: Path) -> Path:
     return folder / "checkpoints" / pointer["folder"]
 
 
+def _last_replay_chunk(folder: Path) -> Path:
+    """The last chunk, by name, of the replay buffers' append-only log (``checkpoints/replay/``)."""
+    return sorted((folder / "checkpoints" / "replay").rglob("*.npz"))[-1]
+
+
 def _state(key: str, value: object) -> Callable[[Path], None]:
     def change(folder: Path) -> None:
         path = _latest(folder) / "state.json"
@@ -216,8 +221,9 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None]]] = [
     ),
     ("model.zip cut", lambda f: _cut(_latest(f) / "model.zip")),
     ("model.zip removed", lambda f: (_latest(f) / "model.zip").unlink()),
-    ("a replay buffer cut", lambda f: _cut(next(_latest(f).glob("*.npz")))),
-    ("a replay buffer removed", lambda f: next(_latest(f).glob("*.npz")).unlink()),
+    ("a replay buffer chunk cut", lambda f: _cut(_last_replay_chunk(f))),
+    ("a replay buffer chunk removed", lambda f: _last_replay_chunk(f).unlink()),
+    ("replay_buffers.json cut", lambda f: _cut(_latest(f) / "replay_buffers.json")),
     (
         "checkpoint table edited",
         lambda f: _edit_cell(_latest(f) / "iterations.csv", "fitness", "9"),
