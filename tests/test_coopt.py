@@ -140,6 +140,7 @@ def test_each_body_keeps_its_best_probe_by_the_validation_seeds(smoke_run, tmp_p
         assert [row[n] for n in PHASE_NAMES] == [kept[n] for n in PHASE_NAMES]
         assert row["gait_rl_steps"] == kept["rl_steps"] == own[-1]["kept_rl_steps"]
         assert row["gait_validation_distance"] == kept["validation_distance"]
+    assert any(r["gait_rl_steps"] == "12" for r in iterations)  # a body kept an earlier probe
     row = iterations[-1]
     body = Morphology.from_array([float(row[c]) for c in XI_COLUMNS])
     gait = ConstantPhases(np.array([float(row[n]) for n in PHASE_NAMES]))
