@@ -279,16 +279,14 @@ class CoOptimization:
             steps=evaluation.gait_rollout_steps,
             gait_steps=evaluation.gait_steps,
         )
-        decision_steps = self.agent_config.decision_steps
-        if self.validation is None:
-            return LearnedGaitProbe(scorer(self.protocol), 0, decision_steps, final=True)
+        validation = scorer(self.validation) if self.validation is not None else None
         return LearnedGaitProbe(
             scorer(self.protocol),
-            evaluation.probe_every,
-            decision_steps,
-            validation=scorer(self.validation),
+            evaluation.probe_every if validation is not None else 0,
+            self.agent_config.decision_steps,
+            validation=validation,
             final=True,
-            score_each=False,
+            score_each=validation is None,
         )
 
     # ------------------------------------------------------------------ the loop

@@ -36,10 +36,8 @@ SCORE_COLUMNS = (
 """A gait's score under the evaluation protocol (:meth:`SeedSummary.to_row`)."""
 PROBE_COLUMNS = ("rl_steps", "wall_time_s", *PHASE_NAMES, *SCORE_COLUMNS)
 """Columns of a :class:`LearnedGaitProbe`'s rows (and of ``cpgquad-train``'s ``evaluation.csv``)."""
-KEEP_COLUMNS = (
-    "validation_distance", "validation_distance_sd", "kept_rl_steps", "kept_distance",
-    "kept_distance_sd",
-)  # fmt: skip
+KEPT_COLUMNS = ("kept_rl_steps", "kept_distance", "kept_distance_sd")
+KEEP_COLUMNS = ("validation_distance", "validation_distance_sd", *KEPT_COLUMNS)
 """More columns of a probe row with validation seeds: the probed gait's mean and sd over them,
 and the probe kept so far (the best by them): its RL steps and its evaluation distance."""
 
@@ -234,8 +232,7 @@ class LearnedGaitProbe(BaseCallback):
             if self.on_keep is not None:
                 self.on_keep(self.model)
         else:
-            kept = ("kept_rl_steps", "kept_distance", "kept_distance_sd")
-            row.update({name: self.kept[name] for name in kept})
+            row.update({name: self.kept[name] for name in KEPT_COLUMNS})
 
     def kept_row(self) -> dict[str, Any]:
         """The row of the gait the run keeps (the last probe's without validation seeds), with
