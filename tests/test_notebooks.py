@@ -1,9 +1,12 @@
 """Every analysis notebook executes, with its default parameters, on the committed samples."""
 
+import csv
+import statistics
 from pathlib import Path
 
 import papermill
 import pytest
+import yaml
 from PIL import Image
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
@@ -14,6 +17,8 @@ FIGURES = {
     "sensitivity": ["sensitivity_block_means"],
 }
 """The figures each notebook saves (``<FIGURE_DIR>/<name>.png``)."""
+KEPT_GAITS_SAMPLE = NOTEBOOKS.parent / "samples" / "morphology_search_kept_gaits"
+"""The morphology notebook's default input: a multirun whose jobs kept each body's gait."""
 
 
 def test_every_notebook_lists_its_figures():
@@ -40,7 +45,7 @@ def test_notebook_executes_on_the_sample_results(notebook, tmp_path):
 def test_morphology_notebook_reads_a_single_run_folder(tmp_path):
     """Given one job of the sample multirun (not its parent), it reads exactly that job; a given
     path is a shell path (relative to papermill's cwd), FIGURE_DIR where the figures go."""
-    job = NOTEBOOKS.parent / "samples" / "morphology_search" / "0"
+    job = KEPT_GAITS_SAMPLE / "bo_s0"
     with (job / "iterations.csv").open() as handle:
         rows = sum(1 for _ in handle) - 1
     executed = papermill.execute_notebook(
@@ -57,3 +62,30 @@ def test_morphology_notebook_reads_a_single_run_folder(tmp_path):
     assert sorted(p.stem for p in (tmp_path / "figs").iterdir()) == sorted(
         FIGURES["morphology_search"]
     )
+
+
+def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(tmp_path):
+    """On runs that kept gaits, BO's kept-gait distance is t-tested against each baseline: the
+    means in the table are those of the search-phase rows of iterations.csv, computed here."""
+    executed = papermill.execute_notebook(
+        str(NOTEBOOKS / "morphology_search.ipynb"),
+        str(tmp_path / "out.ipynb"),
+        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
+        cwd=str(tmp_path),
+        kernel_name="python3",
+        progress_bar=False,
+    )
+    (cell,) = [c for c in executed.cells if c.source.startswith("def t_tests")]
+    rows = [line.split() for line in cell.outputs[-1]["data"]["text/plain"].splitlines()[1:]]
+    kept = {row[2]: (float(row[5]), float(row[6])) for row in rows if row[1] == "gait_distance"}
+    searched: dict[str, list[float]] = {}
+    for config in KEPT_GAITS_SAMPLE.glob("*/.hydra/config.yaml"):
+        optimizer = yaml.safe_load(config.read_text())["optimizer"]["name"]
+        with (config.parents[1] / "iterations.csv").open() as handle:
+            for row in csv.DictReader(handle):
+                if row["phase"] == "search":
+                    searched.setdefault(optimizer, []).append(float(row["gait_distance"]))
+    assert set(kept) == set(searched) - {"bo"} and kept
+    for baseline, (mean_bo, mean_baseline) in kept.items():
+        assert mean_bo == pytest.approx(statistics.fmean(searched["bo"]), rel=1e-5)
+        assert mean_baseline == pytest.approx(statistics.fmean(searched[baseline]), rel=1e-5)
