@@ -89,3 +89,36 @@ def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(tmp_path):
     for baseline, (mean_bo, mean_baseline) in kept.items():
         assert mean_bo == pytest.approx(statistics.fmean(searched["bo"]), rel=1e-5)
         assert mean_baseline == pytest.approx(statistics.fmean(searched[baseline]), rel=1e-5)
+
+
+def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(tmp_path):
+    """The probe-budget table: a seed's hand-set bodies are the same in its four jobs, so the
+    first body counts once per seed and the later ones 4 + 10 per job; each body kept one probe."""
+    executed = papermill.execute_notebook(
+        str(NOTEBOOKS / "morphology_search.ipynb"),
+        str(tmp_path / "out.ipynb"),
+        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
+        cwd=str(tmp_path),
+        kernel_name="python3",
+        progress_bar=False,
+    )
+    (cell,) = [c for c in executed.cells if c.source.startswith("def load_probes")]
+    bodies: dict[str, list[int]] = {}
+    kept: dict[str, int] = {}
+    for line in cell.outputs[-1]["data"]["text/plain"].splitlines()[2:]:
+        fields = line.split()
+        if fields[0] in ("first", "later"):
+            body, fields = fields[0], fields[1:]
+        bodies.setdefault(body, []).append(int(fields[1]))
+        kept[body] = kept.get(body, 0) + int(fields[-1])
+    configs = [
+        yaml.safe_load(path.read_text()) for path in KEPT_GAITS_SAMPLE.glob("*/.hydra/config.yaml")
+    ]
+    seeds = {config["seed"] for config in configs}
+    (hand_set,) = {len(config["initial_morphologies"]) for config in configs}
+    later = (hand_set - 1) * len(seeds) + sum(config["iterations"] for config in configs)
+    assert {body: set(counts) for body, counts in bodies.items()} == {
+        "first": {len(seeds)},
+        "later": {later},
+    }
+    assert kept == {"first": len(seeds), "later": later}
