@@ -92,8 +92,8 @@ def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(tmp_path):
 
 
 def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(tmp_path):
-    """The probe-budget table: a seed's hand-set bodies are the same in its four jobs, so the
-    first body counts once per seed and the later ones 4 + 10 per job; each body kept one probe."""
+    """The probe-budget table: a seed's hand-set bodies are the same in all its jobs, so each
+    counts once per seed, a searched body once per job; and each body kept exactly one probe."""
     executed = papermill.execute_notebook(
         str(NOTEBOOKS / "morphology_search.ipynb"),
         str(tmp_path / "out.ipynb"),
