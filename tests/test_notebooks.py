@@ -64,18 +64,24 @@ def test_morphology_notebook_reads_a_single_run_folder(tmp_path):
     )
 
 
-def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(tmp_path):
-    """On runs that kept gaits, BO's kept-gait distance is t-tested against each baseline: the
-    means in the table are those of the search-phase rows of iterations.csv, computed here."""
-    executed = papermill.execute_notebook(
+@pytest.fixture(scope="module")
+def morphology_notebook(tmp_path_factory):
+    """The morphology notebook executed once on its default sample (the kept-gaits multirun)."""
+    folder = tmp_path_factory.mktemp("morphology")
+    return papermill.execute_notebook(
         str(NOTEBOOKS / "morphology_search.ipynb"),
-        str(tmp_path / "out.ipynb"),
-        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
-        cwd=str(tmp_path),
+        str(folder / "out.ipynb"),
+        parameters={"FIGURE_DIR": str(folder / "figs")},
+        cwd=str(folder),
         kernel_name="python3",
         progress_bar=False,
     )
-    (cell,) = [c for c in executed.cells if c.source.startswith("def t_tests")]
+
+
+def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(morphology_notebook):
+    """On runs that kept gaits, BO's kept-gait distance is t-tested against each baseline: the
+    means in the table are those of the search-phase rows of iterations.csv, computed here."""
+    (cell,) = [c for c in morphology_notebook.cells if c.source.startswith("def t_tests")]
     rows = [line.split() for line in cell.outputs[-1]["data"]["text/plain"].splitlines()[1:]]
     kept = {row[2]: (float(row[5]), float(row[6])) for row in rows if row[1] == "gait_distance"}
     searched: dict[str, list[float]] = {}
@@ -91,18 +97,10 @@ def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(tmp_path):
         assert mean_baseline == pytest.approx(statistics.fmean(searched[baseline]), rel=1e-5)
 
 
-def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(tmp_path):
+def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(morphology_notebook):
     """The probe-budget table: a seed's hand-set bodies are the same in all its jobs, so each
     counts once per seed, a searched body once per job; and each body kept exactly one probe."""
-    executed = papermill.execute_notebook(
-        str(NOTEBOOKS / "morphology_search.ipynb"),
-        str(tmp_path / "out.ipynb"),
-        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
-        cwd=str(tmp_path),
-        kernel_name="python3",
-        progress_bar=False,
-    )
-    (cell,) = [c for c in executed.cells if c.source.startswith("def load_probes")]
+    (cell,) = [c for c in morphology_notebook.cells if c.source.startswith("def load_probes")]
     bodies: dict[str, list[int]] = {}
     kept: dict[str, int] = {}
     for line in cell.outputs[-1]["data"]["text/plain"].splitlines()[2:]:
