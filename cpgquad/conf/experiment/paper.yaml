@@ -5,7 +5,7 @@ training:
   steps_per_morphology: 1000   # one Table-I episode per body (our reading of Alg. 1); Coadaptation
                                # uses 100 episodes x 1000 steps (300 for the initial designs),
                                # ~3.5 h per body at the ~0.125 s of CPU per DualSAC RL step here
-  initial_steps_per_morphology: null  # not measured: the same as later bodies
+  initial_steps_per_morphology: null  # the same as later bodies (measured at quick scale only)
   episode_steps: 1000
 evaluation:
   horizon: 1000

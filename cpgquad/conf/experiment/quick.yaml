@@ -12,8 +12,10 @@ training:
                                # samples/learning_curves/curves_validation.csv), at twice the
                                # main job's time; Coadaptation trains 100 x 1000 steps per
                                # design: ~3.5 h here
-  initial_steps_per_morphology: null  # same as later bodies: a cheaper later body (the
-                                      # population network's head start) was not measured
+  initial_steps_per_morphology: null  # same as later bodies: their pi_ind starts from pi_pop
+                                      # and is ahead at the first probe, but still improves
+                                      # to the last (REPRODUCTION.md, Fig. 5), so they get
+                                      # no smaller budget
   episode_steps: 80            # 20 s episodes (one RL step = one 4 Hz cycle = 0.25 s)
 evaluation:
   horizon: 40                  # 10 s pi_pop rollouts per candidate
