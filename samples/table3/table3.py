@@ -7,12 +7,16 @@ gait under the evaluation protocol (5 rollout seeds the search never used); rows
 learned gaits at their last probe, one row per training seed, and the classical gaits scored
 the same way) and prints the table with Welch's t-test of each row against the first learned
 row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
-gait kept by the validation seeds comes first.
+gait kept by the validation seeds comes first. ``pi_pop`` scores the population network of
+each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on
+the body; ``table`` adds their row.
 
-Samples: learned and PSO, one value per training / search seed (each the mean over the 5
-evaluation rollouts); a classical gait has no training, so its sample is its 5 rollouts.
+Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
+(each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
+sample is its 5 rollouts.
 
     python samples/table3/table3.py pso --body nominal --seeds 0 1 2 --particles 10 --iterations 5
+    python samples/table3/table3.py pi_pop --body nominal --runs multirun/fig5_s*/0
     python samples/table3/table3.py table --body nominal --curves samples/learning_curves/curves.csv
 """
 
@@ -26,9 +30,14 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).parent
+GAITS = ("walk", "trot", "pace")
 sys.path.insert(0, str(HERE.parent / "learning_curves"))
 
-from learning_curves import _setup, kept_by_validation  # noqa: E402  (the same set-up)
+from learning_curves import (  # noqa: E402  (the same set-up)
+    _classical_rows,
+    _setup,
+    kept_by_validation,
+)
 
 
 def pso(args: argparse.Namespace) -> None:
@@ -74,6 +83,99 @@ def pso(args: argparse.Namespace) -> None:
                   f"(search: {found:.3f} m), {wall:.0f} s", flush=True)  # fmt: skip
 
 
+def pi_pop(args: argparse.Namespace) -> None:
+    """Score the population network of each co-optimisation run in ``--runs`` (its last
+    checkpoint) on the body: its learned gait under the evaluation protocol, avoiding the run's
+    training seed. One row per run goes to ``--out``."""
+    import yaml
+
+    from cpgquad.agents import DualSAC
+    from cpgquad.coopt.run_folder import RunFolder
+    from cpgquad.gaits import PHASE_NAMES
+    from cpgquad.gaits.probe import GaitScorer
+    from cpgquad.rollouts import EvaluationProtocol
+
+    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
+    out = Path(args.out)
+    new = not out.exists()
+    with out.open("a", newline="") as handle:
+        columns = ["method", "body", "seed", "cpg", "optimizer", "bodies_trained", *PHASE_NAMES,
+                   "distance", "distance_sd", "seeds", "fell"]  # fmt: skip
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        for run in map(Path, args.runs):
+            latest = RunFolder(run).latest_checkpoint()
+            if latest is None:
+                raise SystemExit(f"{run}: no checkpoint (not a cpgquad-coopt run folder?)")
+            folder, state = latest
+            config = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+            model = DualSAC.load(folder / "model.zip", device="cpu")
+            protocol = EvaluationProtocol(training_seeds=(config["seed"],))
+            scorer = GaitScorer.on_body(env_kwargs, protocol, args.steps, network="population")
+            try:
+                gait = scorer.gait(model)
+                summary = scorer.score(gait)
+            finally:
+                scorer.close()
+            writer.writerow({
+                "method": "pi_pop", "body": args.body, "seed": config["seed"], "cpg": args.cpg,
+                "optimizer": config["optimizer"]["name"],
+                "bodies_trained": state["completed_iterations"],
+                **dict(zip(PHASE_NAMES, gait, strict=True)), **summary.to_row(("distance",)),
+            })  # fmt: skip
+            handle.flush()
+            print(f"pi_pop of {run} (seed {config['seed']}): {summary.mean():.3f} +- "
+                  f"{summary.sd():.3f} m", flush=True)  # fmt: skip
+
+
+def bodies(args: argparse.Namespace) -> None:
+    """On the best body of each co-optimisation run in ``--runs`` (its iteration of highest
+    fitness), the gait the run kept there against walk, trot and pace, all under the evaluation
+    protocol; one row per run to ``--out``, then the paired comparison per optimizer."""
+    import pandas as pd
+    import yaml
+
+    from cpgquad.morphology import MORPHOLOGY_FIELDS
+
+    rows = []
+    for run in map(Path, args.runs):
+        config = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        iterations = pd.read_csv(run / "iterations.csv")
+        best = iterations.loc[iterations["fitness"].idxmax()]
+        xi = [best[f"xi{i}"] for i in range(1, len(MORPHOLOGY_FIELDS) + 1)]
+        body = ",".join(f"{v:.4f}" for v in xi)
+        classical = {r["agent"]: r for r in _classical_rows([body], args.cpg)}
+        rows.append({
+            "optimizer": config["optimizer"]["name"], "seed": config["seed"], "body": body,
+            "iteration": int(best["iteration"]), "fitness": best["fitness"],
+            "kept": best["gait_distance"], "kept_sd": best["gait_distance_sd"],
+            **{f"{g}{suffix}": classical[g][f"distance{suffix}"]
+               for g in GAITS for suffix in ("", "_sd")},
+        })  # fmt: skip
+        gaits = ", ".join(f"{g} {classical[g]['distance']:.3f} m" for g in GAITS)
+        print(f"{run}: body {body}, kept {best['gait_distance']:.3f} m, {gaits}", flush=True)
+    table = pd.DataFrame(rows)
+    table["best_classical"] = table[list(GAITS)].max(axis=1)
+    table.to_csv(args.out, index=False)
+    print(f"wrote {args.out}")
+    _print_bodies(table)
+
+
+def _print_bodies(table) -> None:
+    from scipy.stats import ttest_rel
+
+    print("| optimizer | runs | kept gait | walk | trot | pace | best classical | kept / best "
+          "classical | p (paired, kept vs best classical) |")  # fmt: skip
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for optimizer, runs in table.groupby("optimizer", sort=False):
+        cells = [f"{runs[c].mean():.2f} ± {runs[c].std(ddof=1):.2f}"
+                 for c in ("kept", *GAITS, "best_classical")]  # fmt: skip
+        ratio = runs["kept"].mean() / runs["best_classical"].mean()
+        p = ttest_rel(runs["kept"], runs["best_classical"]).pvalue if len(runs) > 1 else math.nan
+        print(f"| {optimizer} | {len(runs)} | " + " | ".join(cells) + f" | {ratio:.2f} | {p:.3g} |")
+
+
 def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
     """{method: (mean, sd, n)} of the body."""
     import pandas as pd
@@ -101,7 +203,14 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
             label = f"PSO ({first['particles']} x {first['iterations']})"
             stats[label] = (pso_rows["distance"].mean(), pso_rows["distance"].std(ddof=1),
                             len(pso_rows))  # fmt: skip
-    for gait in ("walk", "trot", "pace"):
+    if Path(args.pi_pop).is_file():
+        pop = pd.read_csv(args.pi_pop)
+        pop = pop[pop["body"] == args.body]
+        if len(pop):
+            label = (f"pi_pop ({pop['optimizer'].iloc[0]} co-optimisation, "
+                     f"{pop['bodies_trained'].iloc[0]} bodies)")  # fmt: skip
+            stats[label] = (pop["distance"].mean(), pop["distance"].std(ddof=1), len(pop))
+    for gait in GAITS:
         row = curves[curves["agent"] == gait]
         if len(row):
             r = row.iloc[0]
@@ -137,13 +246,24 @@ def main() -> None:
     runner.add_argument("--steps", type=int, default=100)
     runner.add_argument("--workers", type=int, default=0)
     runner.add_argument("--out", default=str(HERE / "pso.csv"))
+    popper = sub.add_parser("pi_pop")
+    popper.add_argument("--body", default="nominal")
+    popper.add_argument("--cpg", default="mg90s")
+    popper.add_argument("--runs", nargs="+", required=True, help="cpgquad-coopt run folders")
+    popper.add_argument("--steps", type=int, default=100)
+    popper.add_argument("--out", default=str(HERE / "pi_pop.csv"))
+    bodier = sub.add_parser("bodies")
+    bodier.add_argument("--runs", nargs="+", required=True, help="cpgquad-coopt run folders")
+    bodier.add_argument("--cpg", default="mg90s")
+    bodier.add_argument("--out", default=str(HERE / "coopt_bodies.csv"))
     tabler = sub.add_parser("table")
     tabler.add_argument("--body", default="nominal")
     tabler.add_argument("--curves", default=str(HERE.parent / "learning_curves" / "curves.csv"))
     tabler.add_argument("--pso", default=str(HERE / "pso.csv"))
+    tabler.add_argument("--pi-pop", default=str(HERE / "pi_pop.csv"))
     tabler.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
     args = parser.parse_args()
-    pso(args) if args.command == "pso" else table(args)
+    {"pso": pso, "pi_pop": pi_pop, "bodies": bodies, "table": table}[args.command](args)
 
 
 if __name__ == "__main__":
