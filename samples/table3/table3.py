@@ -132,15 +132,21 @@ def pi_pop(args: argparse.Namespace) -> None:
 def bodies(args: argparse.Namespace) -> None:
     """On the best body of each co-optimisation run in ``--runs`` (its iteration of highest
     fitness), the gait the run kept there against walk, trot and pace, all under the evaluation
-    protocol; one row per run to ``--out``, then the paired comparison per optimizer."""
+    protocol. One row per run is added to ``--out`` (a run already there, by optimizer and
+    seed, is skipped), then the paired comparison per optimizer is printed from all its rows."""
     import pandas as pd
     import yaml
 
     from cpgquad.morphology import MORPHOLOGY_FIELDS
 
+    out = Path(args.out)
+    done = pd.read_csv(out) if out.is_file() else pd.DataFrame()
+    measured = set(zip(done["optimizer"], done["seed"], strict=True)) if len(done) else set()
     rows = []
     for run in map(Path, args.runs):
         config = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        if (config["optimizer"]["name"], config["seed"]) in measured:
+            continue
         iterations = pd.read_csv(run / "iterations.csv")
         best = iterations.loc[iterations["fitness"].idxmax()]
         xi = [best[f"xi{i}"] for i in range(1, len(MORPHOLOGY_FIELDS) + 1)]
@@ -155,10 +161,10 @@ def bodies(args: argparse.Namespace) -> None:
         })  # fmt: skip
         gaits = ", ".join(f"{g} {classical[g]['distance']:.3f} m" for g in GAITS)
         print(f"{run}: body {body}, kept {best['gait_distance']:.3f} m, {gaits}", flush=True)
-    table = pd.DataFrame(rows)
+    table = pd.concat([f for f in (done, pd.DataFrame(rows)) if len(f)], ignore_index=True)
     table["best_classical"] = table[list(GAITS)].max(axis=1)
-    table.to_csv(args.out, index=False)
-    print(f"wrote {args.out}")
+    table.to_csv(out, index=False)
+    print(f"{out}: {len(rows)} runs added, {len(table)} in all")
     _print_bodies(table)
 
 
