@@ -213,7 +213,7 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
         pop = pd.read_csv(args.pi_pop)
         pop = pop[pop["body"] == args.body]
         if len(pop):
-            label = (f"pi_pop ({pop['optimizer'].iloc[0]} co-optimisation, "
+            label = (f"pi_pop (after a {pop['optimizer'].iloc[0]} co-optimisation, "
                      f"{pop['bodies_trained'].iloc[0]} bodies)")  # fmt: skip
             stats[label] = (pop["distance"].mean(), pop["distance"].std(ddof=1), len(pop))
     for gait in GAITS:
