@@ -9,7 +9,9 @@ the same way) and prints the table with Welch's t-test of each row against the f
 row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
 gait kept by the validation seeds comes first. ``pi_pop`` scores the population network of
 each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on
-the body; ``table`` adds their row.
+the body; ``table`` adds their row. ``bodies`` takes each given run's best body instead and
+compares the gait the run kept there with walk, trot and pace (the table of the co-optimised
+bodies).
 
 Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
 (each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
@@ -17,6 +19,7 @@ sample is its 5 rollouts.
 
     python samples/table3/table3.py pso --body nominal --seeds 0 1 2 --particles 10 --iterations 5
     python samples/table3/table3.py pi_pop --body nominal --runs multirun/fig5_s*/0
+    python samples/table3/table3.py bodies --runs samples/morphology_search_kept_gaits/*_s*
     python samples/table3/table3.py table --body nominal --curves samples/learning_curves/curves.csv
 """
 
