@@ -6,6 +6,7 @@ from pathlib import Path
 
 import papermill
 import pytest
+import scipy.stats
 import yaml
 from PIL import Image
 
@@ -95,6 +96,28 @@ def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(morphology
     for baseline, (mean_bo, mean_baseline) in kept.items():
         assert mean_bo == pytest.approx(statistics.fmean(searched["bo"]), rel=1e-5)
         assert mean_baseline == pytest.approx(statistics.fmean(searched[baseline]), rel=1e-5)
+
+
+def test_morphology_notebook_pairs_the_optimizers_by_seed(morphology_notebook):
+    """The per-seed table's paired p is the two-sided paired t-test of BO's per-seed mean
+    search-phase fitness against each baseline's, computed here from iterations.csv by hand."""
+    (cell,) = [c for c in morphology_notebook.cells if c.source.startswith("per_seed = ")]
+    lines = cell.outputs[-1]["data"]["text/plain"].splitlines()
+    header, rows = lines[0].split(), [line.split()[1:] for line in lines[1:]]
+    paired = {row[0]: float(row[header.index("p_paired")]) for row in rows}
+    means: dict[str, dict[int, float]] = {}
+    for config_file in KEPT_GAITS_SAMPLE.glob("*/.hydra/config.yaml"):
+        config = yaml.safe_load(config_file.read_text())
+        with (config_file.parents[1] / "iterations.csv").open() as handle:
+            rows = [r for r in csv.DictReader(handle) if r["phase"] == "search"]
+        seed_mean = statistics.fmean(float(r["fitness"]) for r in rows)
+        means.setdefault(config["optimizer"]["name"], {})[config["seed"]] = seed_mean
+    assert set(paired) == set(means) - {"bo"}
+    for baseline, p in paired.items():
+        differences = [means["bo"][seed] - means[baseline][seed] for seed in means["bo"]]
+        n = len(differences)
+        t = statistics.fmean(differences) / (statistics.stdev(differences) / n**0.5)
+        assert p == pytest.approx(2 * scipy.stats.t.sf(abs(t), n - 1), rel=1e-3)
 
 
 def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(morphology_notebook):

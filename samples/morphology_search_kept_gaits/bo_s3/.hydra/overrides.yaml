@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=bo
+- seed=3
+- evaluation.workers=1

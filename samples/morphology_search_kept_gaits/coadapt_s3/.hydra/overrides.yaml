@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=coadapt
+- seed=3
+- evaluation.workers=1
