@@ -109,8 +109,8 @@ def test_morphology_notebook_pairs_the_optimizers_by_seed(morphology_notebook):
     for config_file in KEPT_GAITS_SAMPLE.glob("*/.hydra/config.yaml"):
         config = yaml.safe_load(config_file.read_text())
         with (config_file.parents[1] / "iterations.csv").open() as handle:
-            rows = [r for r in csv.DictReader(handle) if r["phase"] == "search"]
-        seed_mean = statistics.fmean(float(r["fitness"]) for r in rows)
+            searched = [r for r in csv.DictReader(handle) if r["phase"] == "search"]
+        seed_mean = statistics.fmean(float(r["fitness"]) for r in searched)
         means.setdefault(config["optimizer"]["name"], {})[config["seed"]] = seed_mean
     assert set(paired) == set(means) - {"bo"}
     for baseline, p in paired.items():
