@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=bo
+- seed=4
+- evaluation.workers=1

@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=coadapt
+- seed=4
+- evaluation.workers=1

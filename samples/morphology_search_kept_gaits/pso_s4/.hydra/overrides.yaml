@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=pso
+- seed=4
+- evaluation.workers=1

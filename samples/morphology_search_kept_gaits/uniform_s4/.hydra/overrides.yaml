@@ -1,0 +1,4 @@
+- experiment=quick
+- optimizer=uniform
+- seed=4
+- evaluation.workers=1
