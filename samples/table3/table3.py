@@ -26,11 +26,14 @@ sample is its 5 rollouts.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import math
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 HERE = Path(__file__).parent
 GAITS = ("walk", "trot", "pace")
@@ -41,6 +44,26 @@ from learning_curves import (  # noqa: E402  (the same set-up)
     _setup,
     kept_by_validation,
 )
+
+
+@contextlib.contextmanager
+def _appending(path: str, columns: list[str]) -> Iterator[tuple[Any, csv.DictWriter]]:
+    """(file handle, writer) appending rows of ``columns`` to ``path``; a new file gets the
+    header first."""
+    out = Path(path)
+    new = not out.exists()
+    with out.open("a", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        yield handle, writer
+
+
+def _run_config(run: Path) -> dict:
+    """The Hydra config a ``cpgquad-coopt`` run folder was made with."""
+    import yaml
+
+    return yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
 
 
 def pso(args: argparse.Namespace) -> None:
@@ -54,16 +77,11 @@ def pso(args: argparse.Namespace) -> None:
     _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
     body = env_kwargs["morphology"]
     kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
-    out = Path(args.out)
-    new = not out.exists()
-    with out.open("a", newline="") as handle:
-        columns = [
-            "method", "body", "seed", "cpg", "particles", "iterations", "wall_time_s",
-            *PHASE_NAMES, "search_distance", "distance", "distance_sd", "seeds", "fell",
-        ]  # fmt: skip
-        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
-        if new:
-            writer.writeheader()
+    columns = [
+        "method", "body", "seed", "cpg", "particles", "iterations", "wall_time_s",
+        *PHASE_NAMES, "search_distance", "distance", "distance_sd", "seeds", "fell",
+    ]  # fmt: skip
+    with _appending(args.out, columns) as (handle, writer):
         for seed in args.seeds:
             protocol = EvaluationProtocol(training_seeds=(seed,))  # the search's rollout seed
             with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
@@ -90,7 +108,6 @@ def pi_pop(args: argparse.Namespace) -> None:
     """Score the population network of each co-optimisation run in ``--runs`` (its last
     checkpoint) on the body: its learned gait under the evaluation protocol, avoiding the run's
     training seed. One row per run goes to ``--out``."""
-    import yaml
 
     from cpgquad.agents import DualSAC
     from cpgquad.coopt.run_folder import RunFolder
@@ -99,20 +116,15 @@ def pi_pop(args: argparse.Namespace) -> None:
     from cpgquad.rollouts import EvaluationProtocol
 
     _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
-    out = Path(args.out)
-    new = not out.exists()
-    with out.open("a", newline="") as handle:
-        columns = ["method", "body", "seed", "cpg", "optimizer", "bodies_trained", *PHASE_NAMES,
-                   "distance", "distance_sd", "seeds", "fell"]  # fmt: skip
-        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
-        if new:
-            writer.writeheader()
+    columns = ["method", "body", "seed", "cpg", "optimizer", "bodies_trained", *PHASE_NAMES,
+               "distance", "distance_sd", "seeds", "fell"]  # fmt: skip
+    with _appending(args.out, columns) as (handle, writer):
         for run in map(Path, args.runs):
             latest = RunFolder(run).latest_checkpoint()
             if latest is None:
                 raise SystemExit(f"{run}: no checkpoint (not a cpgquad-coopt run folder?)")
             folder, state = latest
-            config = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+            config = _run_config(run)
             model = DualSAC.load(folder / "model.zip", device="cpu")
             protocol = EvaluationProtocol(training_seeds=(config["seed"],))
             scorer = GaitScorer.on_body(env_kwargs, protocol, args.steps, network="population")
@@ -138,7 +150,6 @@ def bodies(args: argparse.Namespace) -> None:
     protocol. One row per run is added to ``--out`` (a run already there, by optimizer and
     seed, is skipped), then the paired comparison per optimizer is printed from all its rows."""
     import pandas as pd
-    import yaml
 
     from cpgquad.morphology import MORPHOLOGY_FIELDS
 
@@ -147,7 +158,7 @@ def bodies(args: argparse.Namespace) -> None:
     measured = set(zip(done["optimizer"], done["seed"], strict=True)) if len(done) else set()
     rows = []
     for run in map(Path, args.runs):
-        config = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        config = _run_config(run)
         if (config["optimizer"]["name"], config["seed"]) in measured:
             continue
         iterations = pd.read_csv(run / "iterations.csv")
