@@ -21,6 +21,7 @@ from PIL import Image
 from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_gait_experiment, register_all
+from cpgquad.errors import ConfigError
 from cpgquad.gaits import classical_gait
 from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.gaits.contacts import cycle_lag, stance_timing, trace_gait
@@ -164,6 +165,44 @@ def test_pso_search_is_elitist_on_its_own_rollouts_and_its_gait_is_scored_apart(
         tmp_path / "replay", "mode=policy", f"policy.path={gait_json}", *small
     )
     assert float(played["distance"]) == pytest.approx(float(row["distance"]), abs=1e-9)
+
+
+def test_a_stopped_pso_search_continues_in_its_folder_as_if_it_had_never_stopped(
+    tmp_path: Path, caplog
+) -> None:
+    """A search stopped after 2 of 3 generations and run again in its folder ends with the
+    files of an uninterrupted search; the generations on disk are replayed, not rolled out
+    again (a value edited on disk is what the swarm is told); other inputs are refused."""
+    small = ["steps=15", "workers=0", "pso.particles=5", "morphology.hind_leg_length=1.1"]
+
+    def search(folder: str, *overrides: str) -> list[dict]:
+        (tmp_path / folder).mkdir(exist_ok=True)
+        experiment = make_gait_experiment(compose_gaits("mode=pso", *small, *overrides))
+        experiment.run(tmp_path / folder)
+        return read_rows(tmp_path / folder / "gaits.csv")
+
+    (whole,) = search("whole", "pso.iterations=3")
+    search("stopped", "pso.iterations=2")
+    assert len(read_rows(tmp_path / "stopped/pso_trials.csv")) == 10
+    with caplog.at_level(logging.INFO, logger="cpgquad.gaits"):
+        (resumed,) = search("stopped", "pso.iterations=3")
+    assert any("2 generations found" in r.getMessage() for r in caplog.records)
+    for name in ("pso_trials.csv", "pso_search.json"):
+        assert (tmp_path / "stopped" / name).read_text() == (tmp_path / "whole" / name).read_text()
+    assert resumed == {**whole, "wall_time_s": resumed["wall_time_s"]}
+
+    trials = tmp_path / "stopped/pso_trials.csv"
+    rows = read_rows(trials)
+    rows[12]["distance"] = "99.0"  # generation 2 (the last), particle 2
+    with trials.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    (told,) = search("stopped", "pso.iterations=3")
+    assert [float(told[n]) for n in PHASE_NAMES] == [float(rows[12][n]) for n in PHASE_NAMES]
+
+    with pytest.raises(ConfigError, match=r"holds a PSO search with other env, steps than"):
+        search("stopped", "pso.iterations=3", "steps=16", "morphology.body_width=0.9")
 
 
 def test_a_pso_seed_among_the_evaluation_seeds_is_refused_in_one_line(tmp_path: Path) -> None:

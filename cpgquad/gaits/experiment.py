@@ -21,7 +21,10 @@ The Hydra run folder receives:
 - ``gait.json``: the gait of the run with the largest mean distance
   (:class:`~cpgquad.gaits.GaitRecord`), its protocol means as ``metrics``;
 - ``pso_trials.csv`` (mode=pso): every particle's rollout, all reset with ``seed`` (the
-  search's own rollouts, one seed each; the gait it returns is then scored like the others);
+  search's own rollouts, one seed each; the gait it returns is then scored like the others),
+  rewritten after each generation with ``pso_search.json`` beside it, so that a search stopped
+  at any moment continues when run again in the same folder
+  (:mod:`cpgquad.gaits.pso_journal`);
 - ``<gait>.gif`` (record=true): ``record_steps * N / record_every`` frames, rendered headless.
 
 In mode=policy a trained model's phases can change every step; its row is the learned gait
@@ -49,6 +52,7 @@ from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import CLASSICAL_GAITS, PHASE_NAMES, classical_gait
 from cpgquad.gaits.contacts import trace_gait
 from cpgquad.gaits.learned import learned_gait
+from cpgquad.gaits.pso_journal import PSOJournal
 from cpgquad.gaits.record import GaitRecord
 from cpgquad.gaits.search import pso_gait_search, score_gait
 from cpgquad.morphology import LEG_NAMES, XI_COLUMNS, Morphology
@@ -68,7 +72,6 @@ GAIT_COLUMNS = (
     "steps", "seed", "evaluations", "wall_time_s", "source",
 )  # fmt: skip
 CONTACT_COLUMNS = ("gait", "cycle", "mini_step", "time_s", *LEG_NAMES)
-PSO_TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, "distance", "energy", "return", "fell")
 MODES = ("classical", "pso", "policy")
 _LOGGER = logging.getLogger("cpgquad.gaits")
 
@@ -187,9 +190,26 @@ def _classical(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Mor
 
 
 def _pso(
-    settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morphology, run_dir: Path
+    settings: GaitsSettings,
+    evaluator: CandidateEvaluator,
+    env_kwargs: Mapping[str, Any],
+    run_dir: Path,
 ) -> list:
+    body: Morphology = env_kwargs["morphology"]
     initial = CLASSICAL_GAITS if settings.pso.seed_classical else None
+    search = {
+        "env": env_kwargs,
+        "steps": settings.steps,
+        "rollout_seed": settings.seed,
+        "particles": settings.pso.particles,
+        "swarm_seed": settings.pso.seed,
+        "initial": initial or {},
+    }
+    journal = PSOJournal(run_dir, search)
+    done = journal.read()
+    if done:
+        generations = len(done) // settings.pso.particles
+        _LOGGER.info(f"PSO: {generations} generations found in {run_dir}, continuing the search")
     result = pso_gait_search(
         evaluator,
         body,
@@ -199,17 +219,9 @@ def _pso(
         settings.pso.seed,
         initial,
         log=_LOGGER.info,
+        done=done,
+        on_generation=journal.append,
     )
-    rows = [
-        {
-            "generation": t.generation,
-            "particle": t.particle,
-            **dict(zip(PHASE_NAMES, t.phases, strict=True)),
-            **t.evaluation.to_row(("distance", "energy", "return", "fell")),
-        }
-        for t in result.trials
-    ]
-    write_table(run_dir / "pso_trials.csv", PSO_TRIAL_COLUMNS, rows)
     protocol = settings.protocol((settings.seed,))  # checked in GaitsSettings
     scored = _score(
         settings, evaluator, body, protocol, "pso", result.phases, evaluations=len(result.trials)
@@ -324,7 +336,7 @@ class GaitExperiment:
             if settings.mode == "classical":
                 results = _classical(settings, evaluator, body)
             elif settings.mode == "pso":
-                results = _pso(settings, evaluator, body, run_dir)
+                results = _pso(settings, evaluator, env_kwargs, run_dir)
             else:
                 results = _policy(settings, evaluator, body)
         wall = time.monotonic() - started

@@ -94,6 +94,8 @@ def pso_gait_search(
     initial: Mapping[str, Sequence[float]] | None = None,
     log: Callable[[str], None] | None = None,
     after_generation: Callable[[PSOTrial], bool] | None = None,
+    done: Sequence[PSOTrial] = (),
+    on_generation: Callable[[Sequence[PSOTrial]], None] | None = None,
 ) -> PSOGaitResult:
     """PSO over the 4 phases, maximising the distance of a ``steps``-step rollout.
 
@@ -105,9 +107,18 @@ def pso_gait_search(
     ``log`` receives one line per generation (its best and the best so far).
     ``after_generation`` gets the best trial so far after each generation; returning False
     stops the search there.
+
+    ``done`` are the trials of generations an earlier run of the same search finished (e.g.
+    :class:`~cpgquad.gaits.pso_journal.PSOJournal`'s): they are told again without a rollout,
+    after checking that the swarm puts each particle where the trial was. ``on_generation``
+    gets the trials of each generation this call rolled out (not the replayed ones).
     """
     for key, value in (("particles", particles), ("iterations", iterations), ("steps", steps)):
         require_whole(f"pso.{key}", value)
+    if len(done) % particles:
+        raise ConfigError(
+            f"{len(done)} finished trials are not whole generations of {particles} particles"
+        )
     starts = np.array(list((initial or {}).values()), dtype=float).reshape(-1, 4)
     if len(starts) > particles:
         raise ConfigError(f"{len(starts)} initial gaits do not fit in pso.particles = {particles}")
@@ -124,13 +135,23 @@ def pso_gait_search(
     for generation in range(iterations):
         asked = [study.ask(space) for _ in range(particles)]
         phases = np.array([[t.params[n] for n in PHASE_NAMES] for t in asked])
-        for particle, (trial, evaluation) in enumerate(
-            zip(asked, evaluate_gaits(evaluator, morphology, phases, steps), strict=True)
-        ):
+        replayed = done[generation * particles : (generation + 1) * particles]
+        if replayed:
+            evaluations = [t.evaluation for t in replayed]
+            if not np.allclose(phases, [t.phases for t in replayed], rtol=0.0, atol=1e-12):
+                raise ConfigError(
+                    f"the finished trials of generation {generation} were not at the positions "
+                    "this swarm gives them: they belong to another search"
+                )
+        else:
+            evaluations = evaluate_gaits(evaluator, morphology, phases, steps)
+        for particle, (trial, evaluation) in enumerate(zip(asked, evaluations, strict=True)):
             study.tell(trial, evaluation.distance)
             trials.append(
                 PSOTrial(generation, particle, tuple(phases[particle].tolist()), evaluation)
             )
+        if not replayed and on_generation is not None:
+            on_generation(trials[-particles:])
         if log is not None:
             here, best = _best(trials[-particles:]), _best(trials)
             log(

@@ -1,0 +1,113 @@
+"""The gait search's journal in its run folder, so a stopped search continues where it was.
+
+A PSO search at the paper's size (30 particles x 100 generations) takes hours on a few cores.
+After every generation the journal rewrites ``pso_trials.csv`` (every rollout so far, one row
+each, with all of its measures) atomically, and ``pso_search.json`` records what the search is
+(the body and the env, the rollout length and seed, the swarm's size, seed and starting gaits).
+A search started again in the same folder (``hydra.run.dir=<folder>``, or a SLURM requeue)
+reads both: the generations on disk are replayed without a rollout (the swarm is a function
+of its seed and the values told, so it asks for the same positions, which is checked), and the
+search continues from the first generation that is missing. A folder that holds a search with
+other inputs is refused before any rollout; ``iterations`` may differ, so a finished search
+can be extended.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from cpgquad.atomic import atomic_write, write_table
+from cpgquad.errors import ConfigError
+from cpgquad.gaits.classical import PHASE_NAMES
+from cpgquad.gaits.search import PSOTrial
+from cpgquad.rollouts import Evaluation
+
+TRIALS_FILE = "pso_trials.csv"
+SEARCH_FILE = "pso_search.json"
+_MEASURES = tuple(
+    "return" if f.name == "episode_return" else f.name for f in dataclasses.fields(Evaluation)
+)
+TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, *_MEASURES)
+"""``pso_trials.csv``: a particle's position and every measure of its rollout."""
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready data for a config value (dataclasses, tuples, numpy arrays)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _plain(dataclasses.asdict(value))
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist"):
+        return _plain(value.tolist())
+    return value
+
+
+def _trial(row: Mapping[str, str]) -> PSOTrial:
+    values = {name: row[name] for name in _MEASURES}
+    evaluation = Evaluation(
+        fitness=float(values["fitness"]),
+        episode_return=float(values["return"]),
+        distance=float(values["distance"]),
+        energy=float(values["energy"]),
+        steps=int(values["steps"]),
+        fell=values["fell"] == "True",
+        mechanical_energy=float(values["mechanical_energy"]),
+        cost_of_transport=float(values["cost_of_transport"]),
+    )
+    phases = tuple(float(row[name]) for name in PHASE_NAMES)
+    return PSOTrial(int(row["generation"]), int(row["particle"]), phases, evaluation)  # type: ignore[arg-type]
+
+
+class PSOJournal:
+    """``pso_trials.csv`` and ``pso_search.json`` of the search described by ``search``
+    (plain data: what makes two searches the same) in ``run_dir`` (module doc)."""
+
+    def __init__(self, run_dir: str | Path, search: Mapping[str, Any]) -> None:
+        self.run_dir = Path(run_dir)
+        self.search = _plain(search)
+        self._rows: list[dict[str, Any]] = []
+
+    def read(self) -> list[PSOTrial]:
+        """The trials of the generations a search in this folder finished (none for a new
+        folder); a :class:`ConfigError` if they belong to another search."""
+        described, trials = self.run_dir / SEARCH_FILE, self.run_dir / TRIALS_FILE
+        if not described.is_file():
+            if trials.is_file():
+                raise ConfigError(
+                    f"{trials} has no {SEARCH_FILE} beside it, so what search it belongs to is "
+                    "unknown; run in another folder"
+                )
+            return []
+        saved = json.loads(described.read_text())
+        differ = sorted(k for k in {*saved, *self.search} if saved.get(k) != self.search.get(k))
+        if differ:
+            raise ConfigError(
+                f"{self.run_dir} holds a PSO search with other {', '.join(differ)} than this "
+                f"one ({SEARCH_FILE}); run in another folder, or with the same settings to "
+                "continue it"
+            )
+        with trials.open(newline="") as handle:
+            self._rows = list(csv.DictReader(handle))
+        return [_trial(row) for row in self._rows]
+
+    def append(self, generation: Sequence[PSOTrial]) -> None:
+        """Add one finished generation: both files are replaced atomically."""
+        if not self._rows:
+            atomic_write(self.run_dir / SEARCH_FILE, json.dumps(self.search, indent=1) + "\n")
+        self._rows += [
+            {
+                "generation": t.generation,
+                "particle": t.particle,
+                **dict(zip(PHASE_NAMES, t.phases, strict=True)),
+                **t.evaluation.to_row(_MEASURES),
+            }
+            for t in generation
+        ]
+        write_table(self.run_dir / TRIALS_FILE, TRIAL_COLUMNS, self._rows)
