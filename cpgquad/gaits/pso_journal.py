@@ -4,9 +4,10 @@ A PSO search at the paper's size (30 particles x 100 generations) takes hours on
 After every generation the journal rewrites ``pso_trials.csv`` (every rollout so far, one row
 each, with all of its measures) atomically, and ``pso_search.json`` records what the search is
 (the body and the env, the rollout length and seed, the swarm's size, seed and starting gaits).
-A search started again in the same folder (``hydra.run.dir=<folder>``) reads both: the generations on disk are replayed without a rollout (the swarm is a function
-of its seed and the values told, so it asks for the same positions, which is checked), and the
-search continues from the first generation that is missing. A folder that holds a search with
+A search started again in the same folder (``hydra.run.dir=<folder>``) reads both: the
+generations on disk are replayed without a rollout (the swarm is a function of its seed and the
+values told, so it asks for the same positions, which is checked), and the search continues
+from the first generation that is missing. A folder that holds a search with
 other inputs is refused before any rollout; ``iterations`` may differ, so a finished search
 can be extended.
 """
