@@ -197,15 +197,15 @@ def _pso(
 ) -> list:
     body: Morphology = env_kwargs["morphology"]
     initial = CLASSICAL_GAITS if settings.pso.seed_classical else None
-    search = {
-        "env": env_kwargs,
-        "steps": settings.steps,
-        "rollout_seed": settings.seed,
-        "particles": settings.pso.particles,
-        "swarm_seed": settings.pso.seed,
-        "initial": initial or {},
-    }
-    journal = PSOJournal(run_dir, search)
+    journal = PSOJournal(
+        run_dir,
+        env_kwargs=env_kwargs,
+        steps=settings.steps,
+        rollout_seed=settings.seed,
+        particles=settings.pso.particles,
+        swarm_seed=settings.pso.seed,
+        initial=initial,
+    )
     done = journal.read()
     if done:
         generations = len(done) // settings.pso.particles

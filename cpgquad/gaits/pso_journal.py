@@ -66,12 +66,33 @@ def _trial(row: Mapping[str, str]) -> PSOTrial:
 
 
 class PSOJournal:
-    """``pso_trials.csv`` and ``pso_search.json`` of the search described by ``search``
-    (plain data: what makes two searches the same) in ``run_dir`` (module doc)."""
+    """``pso_trials.csv`` and ``pso_search.json`` in ``run_dir`` of the gait search of
+    :func:`~cpgquad.gaits.search.pso_gait_search` on the env of ``env_kwargs`` (the body
+    included), with ``steps``-step rollouts reset with ``rollout_seed``, ``particles``
+    particles, swarm seed ``swarm_seed`` and the ``initial`` gaits (module doc)."""
 
-    def __init__(self, run_dir: str | Path, search: Mapping[str, Any]) -> None:
+    def __init__(
+        self,
+        run_dir: str | Path,
+        *,
+        env_kwargs: Mapping[str, Any],
+        steps: int,
+        rollout_seed: int,
+        particles: int,
+        swarm_seed: int,
+        initial: Mapping[str, Sequence[float]] | None,
+    ) -> None:
         self.run_dir = Path(run_dir)
-        self.search = _plain(search)
+        self.search = _plain(
+            {
+                "env": env_kwargs,
+                "steps": steps,
+                "rollout_seed": rollout_seed,
+                "particles": particles,
+                "swarm_seed": swarm_seed,
+                "initial": initial or {},
+            }
+        )
         self._rows: list[dict[str, Any]] = []
 
     def read(self) -> list[PSOTrial]:

@@ -3,10 +3,12 @@
 ``pso`` runs the PSO gait search (``--particles`` x ``--iterations``, swarm seeded with the
 classical gaits as in ``cpgquad-gaits mode=pso``) once per ``--seeds`` and scores each best
 gait under the evaluation protocol (5 rollout seeds the search never used); rows go to
-``--out``. ``table`` joins those rows with a learning-curve CSV (``learning_curves.py``: the
-learned gaits at their last probe, one row per training seed, and the classical gaits scored
-the same way) and prints the table with Welch's t-test of each row against the first learned
-row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
+``--out``. Each search keeps its generations in ``--journals``/<body>_<particles>x_s<seed>
+(:mod:`cpgquad.gaits.pso_journal`), where a stopped search continues when run again; its
+``wall_time_s`` is then the last run's. ``table`` joins those rows with a learning-curve CSV
+(``learning_curves.py``: the learned gaits at their last probe, one row per training seed, and
+the classical gaits scored the same way) and prints the table with Welch's t-test of each row
+against the first learned row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
 gait kept by the validation seeds comes first. ``pi_pop`` scores the population network of
 each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on
 the body; ``table`` adds their row. ``bodies`` takes each given run's best body instead and
@@ -70,6 +72,7 @@ def pso(args: argparse.Namespace) -> None:
     import optuna
 
     from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES
+    from cpgquad.gaits.pso_journal import PSOJournal
     from cpgquad.gaits.search import pso_gait_search, score_gait
     from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 
@@ -84,11 +87,16 @@ def pso(args: argparse.Namespace) -> None:
     with _appending(args.out, columns) as (handle, writer):
         for seed in args.seeds:
             protocol = EvaluationProtocol(training_seeds=(seed,))  # the search's rollout seed
+            journal = PSOJournal(
+                Path(args.journals) / f"{args.body}_{args.particles}x_s{seed}",
+                env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
+                particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
+            )  # fmt: skip
             with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
                 started = time.monotonic()
                 result = pso_gait_search(
                     evaluator, body, args.steps, args.particles, args.iterations, seed,
-                    CLASSICAL_GAITS,
+                    CLASSICAL_GAITS, done=journal.read(), on_generation=journal.append,
                 )  # fmt: skip
                 wall = time.monotonic() - started
                 summary = score_gait(evaluator, body, result.phases, protocol, args.steps)
@@ -266,6 +274,10 @@ def main() -> None:
     runner.add_argument("--steps", type=int, default=100)
     runner.add_argument("--workers", type=int, default=0)
     runner.add_argument("--out", default=str(HERE / "pso.csv"))
+    runner.add_argument(
+        "--journals", default=str(HERE / "pso_journals"),
+        help="one folder per search, where a stopped search continues (cpgquad.gaits.pso_journal)",
+    )  # fmt: skip
     popper = sub.add_parser("pi_pop")
     popper.add_argument("--body", default="nominal")
     popper.add_argument("--cpg", default="mg90s")
