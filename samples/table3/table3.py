@@ -8,12 +8,12 @@ gait under the evaluation protocol (5 rollout seeds the search never used); rows
 ``wall_time_s`` is then the last run's. ``table`` joins those rows with a learning-curve CSV
 (``learning_curves.py``: the learned gaits at their last probe, one row per training seed, and
 the classical gaits scored the same way) and prints the table with Welch's t-test of each row
-against the first learned row. With validation columns (``learning_curves.py run --validation K``) a row of each run's
-gait kept by the validation seeds comes first. ``pi_pop`` scores the population network of
-each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on
-the body; ``table`` adds their row. ``bodies`` takes each given run's best body instead and
-compares the gait the run kept there with walk, trot and pace (the table of the co-optimised
-bodies).
+against the first learned row. With validation columns (``learning_curves.py run --validation
+K``) a row of each run's gait kept by the validation seeds comes first. ``pi_pop`` scores the
+population network of each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop
+after the search) on the body; ``table`` adds their row. ``bodies`` takes each given run's best
+body instead and compares the gait the run kept there with walk, trot and pace (the table of
+the co-optimised bodies).
 
 Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
 (each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
