@@ -226,11 +226,10 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
     if Path(args.pso).is_file():
         pso_rows = pd.read_csv(args.pso)
         pso_rows = pso_rows[pso_rows["body"] == args.body]
-        if len(pso_rows):
-            first = pso_rows.iloc[0]
-            label = f"PSO ({first['particles']} x {first['iterations']})"
-            stats[label] = (pso_rows["distance"].mean(), pso_rows["distance"].std(ddof=1),
-                            len(pso_rows))  # fmt: skip
+        for (particles, iterations), runs in pso_rows.groupby(["particles", "iterations"]):
+            stats[f"PSO ({particles} x {iterations})"] = (
+                runs["distance"].mean(), runs["distance"].std(ddof=1), len(runs)
+            )  # fmt: skip
     if Path(args.pi_pop).is_file():
         pop = pd.read_csv(args.pi_pop)
         pop = pop[pop["body"] == args.body]
