@@ -32,9 +32,7 @@ mask_position: true       # x, y grow with the distance walked: values training 
 warmup_hold: 10           # each random warm-up gait held 10 RL steps: the reward settles 2-5
                           # steps after a gait change, so i.i.d. draws fill the buffer with
                           # transients only
-warmup_gaits: []          # none: with [walk, trot, pace] played first (10 steps each) the kept
-                          # gait was no better at 2000 steps, 5 seeds x 2 bodies (xi* 4.50 vs
-                          # 5.08 m, nominal 2.41 vs 3.61 m): curves_warmup_gaits.csv
+warmup_gaits: []          # classical gaits the warm-up plays first (being measured)
 phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle: trot and pace
                           # need +-pi, the edge of the paper's box where tanh saturates
 relative_phases: false    # 4 absolute phases (3 relative to FL is the option measured beside)
