@@ -132,43 +132,6 @@ def test_warm_up_holds_each_random_gait_for_warmup_hold_steps() -> None:
     assert not np.array_equal(blocks[1, 0], blocks[2, 0])
 
 
-@pytest.mark.parametrize("relative", [False, True])
-def test_warm_up_plays_the_named_gaits_first_then_random_ones(relative: bool) -> None:
-    gaits = ["pace", "walk"]
-    warm_up = {"learning_starts": 9, "warmup_hold": 3, "warmup_gaits": gaits}
-    config = DualSACConfig(**{**TINY, **warm_up}, relative_phases=relative)
-    model = config.build(cpg_env(), seed=5)
-    seen = Actions()
-    model.learn(9, callback=seen)
-    played = np.array(seen.actions).reshape(3, 3, -1)
-    for block, name in zip(played, gaits, strict=False):
-        assert block.shape[1] == (3 if relative else 4)
-        on_circle = np.exp(1j * phases_from_actions(block))  # float32 may put pi at -pi
-        expected = np.exp(1j * CLASSICAL_GAITS[name])  # FL is 0 in every gait
-        assert on_circle == pytest.approx(np.tile(expected, (3, 1)), abs=1e-6)
-    random_gait = played[2]
-    assert all(np.array_equal(random_gait[0], row) for row in random_gait)
-    assert not any(np.allclose(random_gait[0], a) for a in played[:2, 0])
-
-
-def test_warm_up_gaits_are_checked_before_training() -> None:
-    with pytest.raises(ConfigError, match="unknown gait 'gallop'; allowed: pace, trot, walk"):
-        DualSACConfig(**TINY, warmup_gaits=["gallop"])
-    with pytest.raises(ConfigError, match=r"take 30 steps: more than .*learning_starts = 6"):
-        DualSACConfig(**TINY, warmup_hold=10, warmup_gaits=["walk", "trot", "pace"])
-    with pytest.raises(ConfigError, match="actions are joint targets"):
-        config = DualSACConfig(**TINY, warmup_gaits=["walk"], warmup_hold=1)
-        config.build(gym.make(cpgquad.VANILLA_ENV_ID, max_episode_steps=5))
-
-
-def test_warm_up_gaits_survive_save_and_load(tmp_path: Path) -> None:
-    config = DualSACConfig(**{**TINY, "learning_starts": 10}, warmup_hold=5, warmup_gaits=["trot"])
-    model = config.build(cpg_env(), seed=0)
-    model.save(tmp_path / "model.zip")
-    loaded = DualSAC.load(tmp_path / "model.zip")
-    assert loaded.warmup_actions == [CLASSICAL_GAITS["trot"].tolist()]
-
-
 def test_wide_box_wraps_onto_the_circle_and_relative_phases_fix_fl() -> None:
     pi = math.pi
     wrapped = phases_from_actions(np.array([1.5 * pi, -1.25 * pi, 0.5, pi]))

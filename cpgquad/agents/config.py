@@ -15,25 +15,17 @@ from cpgquad.agents.decisions import HeldDecisions, learner_steps
 from cpgquad.agents.device import resolve_device
 from cpgquad.agents.dual_sac import DualSAC
 from cpgquad.agents.encoder import PLANAR_POSITION
-from cpgquad.agents.phases import PhaseActions, actions_from_phases, is_cpg_env
+from cpgquad.agents.phases import PhaseActions, is_cpg_env
 from cpgquad.agents.policies import MorphologyPolicy
 from cpgquad.agents.warmup import HeldWarmup
 from cpgquad.errors import ConfigError, require_whole
-from cpgquad.gaits.classical import classical_gait
 
 
 class CPGSAC(HeldWarmup, SAC):
     """SB3 SAC with the held random warm-up of :class:`~cpgquad.agents.warmup.HeldWarmup`."""
 
-    def __init__(
-        self,
-        *args: Any,
-        warmup_hold: int = 1,
-        warmup_actions: list[list[float]] | None = None,
-        **kwargs: Any,
-    ) -> None:
+    def __init__(self, *args: Any, warmup_hold: int = 1, **kwargs: Any) -> None:
         self.warmup_hold = warmup_hold
-        self.warmup_actions = list(warmup_actions or [])
         super().__init__(*args, **kwargs)
 
 
@@ -46,8 +38,7 @@ class SACConfig:
     the learner's set-up on the CPG env (``conf/agent/*.yaml`` give
     the measured reasons; ``agent=sac_paper`` / ``dual_sac_paper`` switch them all off):
     ``mask_position`` hides the unbounded x, y position from the networks, ``warmup_hold``
-    holds each warm-up gait that many steps, ``warmup_gaits`` names classical gaits the
-    warm-up plays before its random ones, ``phase_range`` and ``relative_phases``
+    holds each random warm-up gait that many steps, ``phase_range`` and ``relative_phases``
     are the action parametrisation of :mod:`cpgquad.agents.phases`, ``decision_steps`` the
     held decisions of :mod:`cpgquad.agents.decisions`. The last three act on the CPG env only
     (the vanilla env's actions are joint targets).
@@ -69,7 +60,6 @@ class SACConfig:
     device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:<index>
     mask_position: bool = True  # hide the base's x, y position from the networks
     warmup_hold: int = 10  # steps each random warm-up action is held (1: SB3's i.i.d. draws)
-    warmup_gaits: list[str] = field(default_factory=list)  # classical gaits played first
     phase_range: float = 1.5  # actor box half-width in multiples of pi, wrapped onto the circle
     relative_phases: bool = False  # 3 actions: FR, HL, HR relative to FL
     decision_steps: int = 1  # RL steps one learner action is held (semi-Markov step)
@@ -106,15 +96,6 @@ class SACConfig:
         resolve_device(self.device)
         require_whole("agent.warmup_hold", self.warmup_hold)
         require_whole("agent.decision_steps", self.decision_steps)
-        for name in self.warmup_gaits:
-            classical_gait(name)  # names the allowed gaits
-        planned = len(self.warmup_gaits) * self.warmup_hold
-        if planned > self.learning_starts:
-            raise ConfigError(
-                f"agent.warmup_gaits = {list(self.warmup_gaits)}, each held agent.warmup_hold = "
-                f"{self.warmup_hold} steps, take {planned} steps: more than the warm-up's "
-                f"agent.learning_starts = {self.learning_starts}"
-            )
         if not self.phase_range >= 1.0:
             raise ConfigError(f"agent.phase_range = {self.phase_range} must be >= 1 (times pi)")
         value = self.ent_coef.removeprefix("auto").removeprefix("_") or "1"
@@ -160,21 +141,12 @@ class SACConfig:
             "seed": seed,
             "device": self.torch_device,
             "warmup_hold": self.warmup_hold,
-            "warmup_actions": [
-                [float(a) for a in actions_from_phases(classical_gait(name), self.relative_phases)]
-                for name in self.warmup_gaits
-            ],
         }
 
     def learner_env(self, env: gym.Env) -> gym.Env:
         """``env`` as the learner sees it: on the CPG env, the action parametrisation and the
         held decisions; any other env unchanged."""
         if not is_cpg_env(env):
-            if self.warmup_gaits:
-                raise ConfigError(
-                    f"agent.warmup_gaits = {list(self.warmup_gaits)} are CPG gaits; this env's "
-                    "actions are joint targets (use warmup_gaits=[] with env=vanilla)"
-                )
             return env
         if self.phase_range != 1.0 or self.relative_phases:
             env = PhaseActions(env, self.phase_range, self.relative_phases)

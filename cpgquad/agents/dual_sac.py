@@ -72,10 +72,8 @@ class DualSAC(HeldWarmup, OffPolicyAlgorithm):
     :param pop_buffer_size: capacity of D_pop (``buffer_size`` is the capacity of D_ind)
     :param ind_pop_fraction: fraction of each individual batch drawn from D_pop instead of D_ind
         (0 = the paper; ksluck/Coadaptation uses 0.1)
-    :param warmup_hold: steps each warm-up action is held (1 = SB3's fresh draw per
+    :param warmup_hold: steps each random warm-up action is held (1 = SB3's fresh draw per
         step; see :class:`~cpgquad.agents.warmup.HeldWarmup`)
-    :param warmup_actions: actions the warm-up plays first, each held ``warmup_hold`` steps,
-        before its random ones (e.g. classical gaits)
     Other parameters are those of ``stable_baselines3.SAC`` (gSDE is not supported).
     """
 
@@ -98,7 +96,6 @@ class DualSAC(HeldWarmup, OffPolicyAlgorithm):
         pop_buffer_size: int = 10_000_000,
         ind_pop_fraction: float = 0.0,
         warmup_hold: int = 1,
-        warmup_actions: list[list[float]] | None = None,
         learning_starts: int = 100,
         batch_size: int = 256,
         tau: float = 0.005,
@@ -155,7 +152,6 @@ class DualSAC(HeldWarmup, OffPolicyAlgorithm):
         )
         self.pop_buffer_size = pop_buffer_size
         self.warmup_hold = warmup_hold
-        self.warmup_actions = list(warmup_actions or [])
         self.ind_pop_fraction = ind_pop_fraction
         self.pop_replay_buffer: ReplayBuffer | None = None
         self.target_entropy = target_entropy

@@ -46,13 +46,6 @@ def phases_from_actions(actions: np.ndarray) -> np.ndarray:
     return wrap_phases(actions).astype(np.float32)
 
 
-def actions_from_phases(phases: np.ndarray, relative: bool) -> np.ndarray:
-    """The learner actions that stand for CPG ``phases`` (..., 4): the phases themselves,
-    or with ``relative`` those of FR, HL and HR relative to FL, on the circle."""
-    phases = np.asarray(phases, dtype=np.float64)
-    return wrap_phases(phases[..., 1:] - phases[..., :1]) if relative else phases
-
-
 def is_cpg_env(env: gym.Env) -> bool:
     """Whether ``env`` (any wrapper chain) takes phases through a :class:`CPGActionWrapper`."""
     while isinstance(env, gym.Wrapper):

@@ -31,7 +31,6 @@ mask_position: true       # x, y grow with the distance walked: values training 
 warmup_hold: 10           # each random warm-up gait held 10 RL steps: the reward settles 2-5
                           # steps after a gait change, so i.i.d. draws fill the buffer with
                           # transients only
-warmup_gaits: []          # classical gaits the warm-up plays first (being measured)
 phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle: trot and pace
                           # need +-pi, the edge of the paper's box where tanh saturates
 relative_phases: false    # 4 absolute phases (3 relative to FL is the option measured beside)

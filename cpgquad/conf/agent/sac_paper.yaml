@@ -23,7 +23,6 @@ device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, c
 ent_coef: auto
 mask_position: false
 warmup_hold: 1
-warmup_gaits: []
 phase_range: 1.0
 relative_phases: false
 decision_steps: 1
