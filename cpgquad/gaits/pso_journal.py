@@ -114,6 +114,8 @@ class PSOJournal:
                 f"one ({SEARCH_FILE}); run in another folder, or with the same settings to "
                 "continue it"
             )
+        if not trials.is_file():  # stopped between writing the two files of generation 0
+            return []
         with trials.open(newline="") as handle:
             self._rows = list(csv.DictReader(handle))
         return [_trial(row) for row in self._rows]
