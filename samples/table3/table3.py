@@ -50,14 +50,14 @@ from learning_curves import (  # noqa: E402  (the same set-up)
 
 @contextlib.contextmanager
 def _appending(path: str, columns: list[str]) -> Iterator[tuple[Any, csv.DictWriter]]:
-    """(file handle, writer) appending rows of ``columns`` to ``path``; a new file gets the
-    header first."""
+    """(file handle, writer) appending rows of ``columns`` to ``path``; a new or empty file
+    gets the header first, on disk before any row."""
     out = Path(path)
-    new = not out.exists()
     with out.open("a", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
-        if new:
+        if handle.tell() == 0:  # new or empty (a run stopped before its first row)
             writer.writeheader()
+            handle.flush()
         yield handle, writer
 
 
