@@ -1,15 +1,15 @@
 """The gait search's journal in its run folder, so a stopped search continues where it was.
 
-A PSO search at the paper's size (30 particles x 100 generations) takes hours on a few cores.
-After every generation the journal rewrites ``pso_trials.csv`` (every rollout so far, one row
-each, with all of its measures) atomically, and ``pso_search.json`` records what the search is
-(the body and the env, the rollout length and seed, the swarm's size, seed and starting gaits).
-A search started again in the same folder (``hydra.run.dir=<folder>``) reads both: the
-generations on disk are replayed without a rollout (the swarm is a function of its seed and the
-values told, so it asks for the same positions, which is checked), and the search continues
-from the first generation that is missing. A folder that holds a search with
-other inputs is refused before any rollout; ``iterations`` may differ, so a finished search
-can be extended.
+A PSO search at the paper's size (30 particles x 100 generations, 3000 rollouts) takes about
+80 CPU-minutes here. After every generation the journal rewrites ``pso_trials.csv`` (every
+rollout so far, one row each, with all of its measures) atomically, and ``pso_search.json``
+records what the search is (the body and the env, the rollout length and seed, the swarm's
+size, seed and starting gaits). A search started again in the same folder
+(``hydra.run.dir=<folder>``) reads both: the generations on disk are replayed without a
+rollout (the swarm is a function of its seed and the values told, so it asks for the same
+positions, which is checked), and the search continues from the first generation that is
+missing. A folder that holds a search with other inputs is refused before any rollout;
+``iterations`` may differ, so a finished search can be extended.
 """
 
 from __future__ import annotations
@@ -50,16 +50,16 @@ def _plain(value: Any) -> Any:
 
 
 def _trial(row: Mapping[str, str]) -> PSOTrial:
-    values = {name: row[name] for name in _MEASURES}
+    """A ``pso_trials.csv`` row read back (floats are written exactly, ``fell`` as True/False)."""
     evaluation = Evaluation(
-        fitness=float(values["fitness"]),
-        episode_return=float(values["return"]),
-        distance=float(values["distance"]),
-        energy=float(values["energy"]),
-        steps=int(values["steps"]),
-        fell=values["fell"] == "True",
-        mechanical_energy=float(values["mechanical_energy"]),
-        cost_of_transport=float(values["cost_of_transport"]),
+        fitness=float(row["fitness"]),
+        episode_return=float(row["return"]),
+        distance=float(row["distance"]),
+        energy=float(row["energy"]),
+        steps=int(row["steps"]),
+        fell=row["fell"] == "True",
+        mechanical_energy=float(row["mechanical_energy"]),
+        cost_of_transport=float(row["cost_of_transport"]),
     )
     phases = tuple(float(row[name]) for name in PHASE_NAMES)
     return PSOTrial(int(row["generation"]), int(row["particle"]), phases, evaluation)  # type: ignore[arg-type]
