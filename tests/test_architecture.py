@@ -11,7 +11,7 @@ import cpgquad
 PACKAGE = Path(cpgquad.__file__).parent
 
 LAYERS = [
-    {"errors", "atomic", "notebook"},
+    {"errors", "atomic", "json_data", "notebook"},
     {"morphology"},
     {"urdf", "cpg", "observation"},
     {"envs"},

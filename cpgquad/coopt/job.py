@@ -8,11 +8,8 @@ only the keys of :data:`RESUME_OVERRIDES` may differ; they are applied and recor
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from typing import Any
-
-import numpy as np
 
 from cpgquad.errors import ConfigError
 
@@ -23,19 +20,6 @@ RESUME_OVERRIDES = {
     "training.progress_bar": "display only",
 }
 """Keys ``resume=`` accepts a new value for, with why that is safe."""
-
-
-def plain(value: Any) -> Any:
-    """``value`` as JSON data: dataclasses and mappings as dicts, arrays and tuples as lists."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple | np.ndarray):
-        return [plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 def flatten(record: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -34,7 +34,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from cpgquad.agents import DualSAC, DualSACConfig
 from cpgquad.agents.phases import phases_from_actions
-from cpgquad.coopt.job import plain, resume_changes
+from cpgquad.coopt.job import resume_changes
 from cpgquad.coopt.progress import progress_line
 from cpgquad.coopt.requeue import JOB_ID_KEY, is_slurm_requeue, slurm_job_id
 from cpgquad.coopt.run_folder import PROBE_COLUMNS, RunFolder
@@ -46,6 +46,7 @@ from cpgquad.envs import CPG_ENV_ID, SimParams
 from cpgquad.errors import ConfigError
 from cpgquad.gaits import PHASE_NAMES, GaitRecord
 from cpgquad.gaits.probe import GaitScorer, LearnedGaitProbe
+from cpgquad.json_data import plain
 from cpgquad.morphology import XI_COLUMNS, Morphology, MorphologyBounds
 from cpgquad.rollouts import (
     ActorPolicy,

@@ -15,7 +15,6 @@ missing. A folder that holds a search with other inputs is refused before any ro
 from __future__ import annotations
 
 import csv
-import dataclasses
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -25,44 +24,20 @@ from cpgquad.atomic import atomic_write, write_table
 from cpgquad.errors import ConfigError
 from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.gaits.search import PSOTrial
-from cpgquad.rollouts import Evaluation
+from cpgquad.json_data import plain
+from cpgquad.rollouts.evaluation import TABLE_COLUMNS, Evaluation
 
 TRIALS_FILE = "pso_trials.csv"
 SEARCH_FILE = "pso_search.json"
-_MEASURES = tuple(
-    "return" if f.name == "episode_return" else f.name for f in dataclasses.fields(Evaluation)
-)
-TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, *_MEASURES)
+TRIAL_COLUMNS = ("generation", "particle", *PHASE_NAMES, *TABLE_COLUMNS)
 """``pso_trials.csv``: a particle's position and every measure of its rollout."""
 
 
-def _plain(value: Any) -> Any:
-    """JSON-ready data for a config value (dataclasses, tuples, numpy arrays)."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _plain(dataclasses.asdict(value))
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, Sequence) and not isinstance(value, str):
-        return [_plain(v) for v in value]
-    if hasattr(value, "tolist"):
-        return _plain(value.tolist())
-    return value
-
-
 def _trial(row: Mapping[str, str]) -> PSOTrial:
-    """A ``pso_trials.csv`` row read back (floats are written exactly, ``fell`` as True/False)."""
-    evaluation = Evaluation(
-        fitness=float(row["fitness"]),
-        episode_return=float(row["return"]),
-        distance=float(row["distance"]),
-        energy=float(row["energy"]),
-        steps=int(row["steps"]),
-        fell=row["fell"] == "True",
-        mechanical_energy=float(row["mechanical_energy"]),
-        cost_of_transport=float(row["cost_of_transport"]),
-    )
+    """A ``pso_trials.csv`` row read back (its floats are written exactly)."""
     phases = tuple(float(row[name]) for name in PHASE_NAMES)
-    return PSOTrial(int(row["generation"]), int(row["particle"]), phases, evaluation)  # type: ignore[arg-type]
+    generation, particle = int(row["generation"]), int(row["particle"])
+    return PSOTrial(generation, particle, phases, Evaluation.from_row(row))  # type: ignore[arg-type]
 
 
 class PSOJournal:
@@ -83,7 +58,7 @@ class PSOJournal:
         initial: Mapping[str, Sequence[float]] | None,
     ) -> None:
         self.run_dir = Path(run_dir)
-        self.search = _plain(
+        self.search = plain(
             {
                 "env": env_kwargs,
                 "steps": steps,
@@ -129,7 +104,7 @@ class PSOJournal:
                 "generation": t.generation,
                 "particle": t.particle,
                 **dict(zip(PHASE_NAMES, t.phases, strict=True)),
-                **t.evaluation.to_row(_MEASURES),
+                **t.evaluation.to_row(TABLE_COLUMNS),
             }
             for t in generation
         ]

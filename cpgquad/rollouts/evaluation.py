@@ -1,14 +1,21 @@
-"""The outcome of one rollout, and the one way it becomes a table row."""
+"""The outcome of one rollout, and the one way it becomes a table row (and back)."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 _ALIASES = {"return": "episode_return"}
 """Column names the gait tables use for a field."""
+_PARSE: dict[str, Callable[[str], Any]] = {
+    "float": float,
+    "int": int,
+    "bool": lambda v: v == "True",
+}
+"""How a field of each (annotated) type is read back from CSV text."""
 
 
 @dataclass(frozen=True)
@@ -44,3 +51,21 @@ class Evaluation:
         """
         names = [f.name for f in dataclasses.fields(self)] if columns is None else columns
         return {name: getattr(self, _ALIASES.get(name, name)) for name in names}
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, Any]) -> Evaluation:
+        """The evaluation a :meth:`to_row` row of every field holds, its values as written or
+        as CSV text (``fell`` as ``True``/``False``); a field may go by its table alias."""
+        columns = {field: column for column, field in _ALIASES.items()}
+        values = {}
+        for f in dataclasses.fields(cls):
+            value = row[columns[f.name]] if columns.get(f.name) in row else row[f.name]
+            values[f.name] = _PARSE[f.type](value) if isinstance(value, str) else value
+        return cls(**values)
+
+
+TABLE_COLUMNS = tuple(
+    next((c for c, name in _ALIASES.items() if name == f.name), f.name)
+    for f in dataclasses.fields(Evaluation)
+)
+"""Every field of :class:`Evaluation` by the gait tables' column names."""
