@@ -12,7 +12,7 @@ PACKAGE = Path(cpgquad.__file__).parent
 
 LAYERS = [
     {"errors", "atomic", "json_data", "notebook"},
-    {"morphology"},
+    {"morphology", "folder_lock"},
     {"urdf", "cpg", "observation"},
     {"envs"},
     {"agents", "rollouts", "optim"},

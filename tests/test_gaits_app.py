@@ -22,6 +22,7 @@ from wandb_offline import wandb_artifact_files, wandb_history, wandb_records
 
 from cpgquad.config import make_gait_experiment, register_all
 from cpgquad.errors import ConfigError
+from cpgquad.folder_lock import folder_lock
 from cpgquad.gaits import classical_gait
 from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.gaits.contacts import cycle_lag, stance_timing, trace_gait
@@ -172,7 +173,8 @@ def test_a_stopped_pso_search_continues_in_its_folder_as_if_it_had_never_stopped
 ) -> None:
     """A search stopped after 2 of 3 generations and run again in its folder ends with the
     files of an uninterrupted search; the generations on disk are replayed, not rolled out
-    again (a value edited on disk is what the swarm is told); other inputs are refused."""
+    again (a value edited on disk is what the swarm is told); other inputs are refused, and so
+    is a second search while one runs there."""
     small = ["steps=15", "workers=0", "pso.particles=5", "morphology.hind_leg_length=1.1"]
 
     def search(folder: str, *overrides: str) -> list[dict]:
@@ -203,6 +205,15 @@ def test_a_stopped_pso_search_continues_in_its_folder_as_if_it_had_never_stopped
 
     with pytest.raises(ConfigError, match=r"holds a PSO search with other env, steps than"):
         search("stopped", "pso.iterations=3", "steps=16", "morphology.body_width=0.9")
+
+    before = trials.read_text()
+    holder = rf"in use by another process \(pid {os.getpid()}\)"
+    with (
+        folder_lock(tmp_path / "stopped", "another search"),  # a second search running there
+        pytest.raises(ConfigError, match=holder),
+    ):
+        search("stopped", "pso.iterations=4")
+    assert trials.read_text() == before  # refused before its first generation
 
 
 def test_a_pso_seed_among_the_evaluation_seeds_is_refused_in_one_line(tmp_path: Path) -> None:

@@ -35,12 +35,10 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import fcntl
 import hashlib
 import json
-import os
 import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from cpgquad.agents.buffers import prune_log, read_manifest
@@ -49,6 +47,7 @@ from cpgquad.atomic import atomic_write, write_table
 from cpgquad.coopt.requeue import JOB_FILE
 from cpgquad.coopt.timing import TIME_COLUMNS
 from cpgquad.errors import ConfigError
+from cpgquad.folder_lock import folder_lock
 from cpgquad.gaits import PHASE_NAMES
 from cpgquad.morphology import XI_COLUMNS
 from cpgquad.search.study import JOURNAL
@@ -100,7 +99,6 @@ PROBE_COLUMNS = [
 ]
 
 LATEST = "latest.json"
-LOCK = ".lock"
 STATE = "state.json"
 TABLES = ("iterations.csv", "candidates.csv", "probes.csv")
 CHECKPOINT_PREFIXES = ("iteration-", "iter-")
@@ -187,29 +185,10 @@ class RunFolder:
     def write_job(self, job: dict) -> None:
         atomic_write(self.job_json, json.dumps(job, indent=2))
 
-    @contextlib.contextmanager
-    def lock(self) -> Iterator[None]:
-        """Hold the folder's exclusive lock; a second holder gets a :class:`ConfigError`.
-
-        The lock is an ``flock`` on ``.lock``: the kernel releases it when the process ends,
-        however it ends, so a killed run never leaves the folder locked.
-        """
-        self.root.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.root / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
-                raise ConfigError(
-                    f"run folder {str(self.root)!r} is in use by another process (pid "
-                    f"{holder}); a run folder holds one run at a time: wait for it to end"
-                ) from None
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-            yield
-        finally:
-            os.close(fd)
+    def lock(self) -> contextlib.AbstractContextManager[None]:
+        """Hold the folder's exclusive lock (:func:`~cpgquad.folder_lock.folder_lock`); a
+        second holder gets a :class:`ConfigError`."""
+        return folder_lock(self.root, "one run")
 
     def write_tables(
         self,

@@ -206,22 +206,25 @@ def _pso(
         swarm_seed=settings.pso.seed,
         initial=initial,
     )
-    done = journal.read()
-    if done:
-        generations = len(done) // settings.pso.particles
-        _LOGGER.info(f"PSO: {generations} generations found in {run_dir}, continuing the search")
-    result = pso_gait_search(
-        evaluator,
-        body,
-        settings.steps,
-        settings.pso.particles,
-        settings.pso.iterations,
-        settings.pso.seed,
-        initial,
-        log=_LOGGER.info,
-        done=done,
-        on_generation=journal.append,
-    )
+    with journal.lock():  # one search per folder: a second one would mix its generations
+        done = journal.read()
+        if done:
+            generations = len(done) // settings.pso.particles
+            _LOGGER.info(
+                f"PSO: {generations} generations found in {run_dir}, continuing the search"
+            )
+        result = pso_gait_search(
+            evaluator,
+            body,
+            settings.steps,
+            settings.pso.particles,
+            settings.pso.iterations,
+            settings.pso.seed,
+            initial,
+            log=_LOGGER.info,
+            done=done,
+            on_generation=journal.append,
+        )
     protocol = settings.protocol((settings.seed,))  # checked in GaitsSettings
     scored = _score(
         settings, evaluator, body, protocol, "pso", result.phases, evaluations=len(result.trials)

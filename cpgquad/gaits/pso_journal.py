@@ -9,11 +9,13 @@ size, seed and starting gaits). A search started again in the same folder
 rollout (the swarm is a function of its seed and the values told, so it asks for the same
 positions, which is checked), and the search continues from the first generation that is
 missing. A folder that holds a search with other inputs is refused before any rollout;
-``iterations`` may differ, so a finished search can be extended.
+``iterations`` may differ, so a finished search can be extended. A search holds the folder's
+lock (:meth:`PSOJournal.lock`) while it runs, so a second one started there is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 from collections.abc import Mapping, Sequence
@@ -22,6 +24,7 @@ from typing import Any
 
 from cpgquad.atomic import atomic_write, write_table
 from cpgquad.errors import ConfigError
+from cpgquad.folder_lock import folder_lock
 from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.gaits.search import PSOTrial
 from cpgquad.json_data import plain
@@ -69,6 +72,11 @@ class PSOJournal:
             }
         )
         self._rows: list[dict[str, Any]] = []
+
+    def lock(self) -> contextlib.AbstractContextManager[None]:
+        """Hold the folder's exclusive lock (:func:`~cpgquad.folder_lock.folder_lock`) from
+        :meth:`read` to the last :meth:`append`; a second holder gets a :class:`ConfigError`."""
+        return folder_lock(self.run_dir, "one PSO search")
 
     def read(self) -> list[PSOTrial]:
         """The trials of the generations a search in this folder finished (none for a new

@@ -92,7 +92,10 @@ def pso(args: argparse.Namespace) -> None:
                 env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
                 particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
             )  # fmt: skip
-            with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
+            with (
+                journal.lock(),
+                CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator,
+            ):
                 started = time.monotonic()
                 result = pso_gait_search(
                     evaluator, body, args.steps, args.particles, args.iterations, seed,
