@@ -248,20 +248,30 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
     return stats
 
 
-def table(args: argparse.Namespace) -> None:
-    from scipy.stats import ttest_ind_from_stats
+def _p_value(reference: tuple[float, float, int], other: tuple[float, float, int]) -> float:
+    """Welch's p of two samples given as (mean, sd, n); against a single value (n = 1, e.g.
+    one PSO search), the one-sample t-test of the reference sample, which cannot include the
+    spread of the single value's method."""
+    from scipy.stats import t, ttest_ind_from_stats
 
+    (m0, s0, n0), (m, s, n) = reference, other
+    if n0 < 2:
+        return math.nan
+    if n == 1:
+        return float(2 * t.sf(abs(m0 - m) / (s0 / math.sqrt(n0)), n0 - 1))
+    return float(ttest_ind_from_stats(m0, s0, n0, m, s, n, equal_var=False).pvalue)
+
+
+def table(args: argparse.Namespace) -> None:
     stats = _samples(args)
     reference = next(iter(stats))
-    m0, s0, n0 = stats[reference]
     print(f"Table III, body {args.body}: distance in 100 RL steps (m); Welch t-test vs {reference}")
-    print("| gait | mean | sd | n | p (Welch, vs learned) |")
+    print("| gait | mean | sd | n | p (Welch, vs learned; one-sample if n = 1) |")
     print("| --- | --- | --- | --- | --- |")
     for label, (m, s, n) in stats.items():
-        p = math.nan
-        if label != reference and n > 1 and n0 > 1:
-            p = ttest_ind_from_stats(m0, s0, n0, m, s, n, equal_var=False).pvalue
-        print(f"| {label} | {m:.3f} | {s:.3f} | {n} | {'' if math.isnan(p) else f'{p:.3g}'} |")
+        p = math.nan if label == reference else _p_value(stats[reference], (m, s, n))
+        sd = f"{s:.3f}" if n > 1 else ""
+        print(f"| {label} | {m:.3f} | {sd} | {n} | {'' if math.isnan(p) else f'{p:.3g}'} |")
 
 
 def main() -> None:
