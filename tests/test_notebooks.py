@@ -143,3 +143,35 @@ def test_morphology_notebook_counts_each_hand_set_body_once_per_seed(morphology_
         "later": {later},
     }
     assert kept == {"first": len(seeds), "later": later}
+
+
+def test_gaits_table_iii_is_the_mean_over_run_folders_not_the_best(tmp_path):
+    """Each column of the gaits notebook's Table III is the mean distance over its run folders
+    (one per seed), computed here from the sample's gaits.csv files; pi_ind and pi_pop runs
+    (told apart by their Hydra override) are separate columns."""
+    sample = NOTEBOOKS.parent / "samples" / "gaits"
+    expected: dict[str, list[float]] = {}
+    for path in sorted(sample.glob("learned_*_s*/gaits.csv")):
+        overrides = (path.parent / ".hydra" / "overrides.yaml").read_text()
+        network = "pi_pop" if "policy.network=population" in overrides else "pi_ind"
+        with path.open() as handle:
+            expected.setdefault(f"Ours ({network})", []).extend(
+                float(row["distance"]) for row in csv.DictReader(handle)
+            )
+    assert sorted(expected) == ["Ours (pi_ind)", "Ours (pi_pop)"]
+    executed = papermill.execute_notebook(
+        str(NOTEBOOKS / "gaits.ipynb"),
+        str(tmp_path / "out.ipynb"),
+        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
+        cwd=str(tmp_path),
+        kernel_name="python3",
+        progress_bar=False,
+    )
+    (cell,) = [c for c in executed.cells if c.source.rstrip().endswith("TABLE_III.round(3)")]
+    lines = cell.outputs[-1]["data"]["text/plain"].splitlines()
+    header = lines[0].replace("Ours (", "Ours_(").split()[1:]
+    table = {line.split()[0]: [float(v) for v in line.split()[1:]] for line in lines[1:]}
+    for name, distances in expected.items():
+        column = header.index(name.replace(" ", "_", 1))
+        assert table["distance"][column] == pytest.approx(statistics.mean(distances), abs=1e-3)
+        assert table["runs"][column] == len(distances) > 1

@@ -1,1 +1,1 @@
-[]
+- mode=classical

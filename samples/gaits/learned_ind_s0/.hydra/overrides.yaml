@@ -1,3 +1,3 @@
 - mode=policy
-- policy.path=/tmp/cpgq6/train/dual_sac_cpg_s0/model.zip
+- policy.path=/tmp/g11/train_s0/model.zip
 - workers=0

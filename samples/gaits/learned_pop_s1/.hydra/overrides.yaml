@@ -1,4 +1,4 @@
 - mode=policy
+- policy.path=/tmp/g11/train_s1/model.zip
 - policy.network=population
-- policy.path=/tmp/cpgq6/train/dual_sac_cpg_s1/model.zip
 - workers=0
