@@ -27,12 +27,17 @@ device: auto              # CUDA when torch finds one, else CPU; or cpu, cuda, c
 # stays there; this one leaves it and is level with pace on the nominal body, behind PSO everywhere.
 ent_coef: "0.01"          # fixed, ksluck/Coadaptation's value; SB3's learned coefficient
                           # (init 1.0) was still 0.24-0.30 after 5k steps, keeping the policy
-                          # wide and the critic flat across gaits
+                          # wide and the critic flat across gaits. Kept gait at 2000 RL steps on
+                          # xi* and nominal (curves_entropy.csv): 0.003 level, 0.03 and 0.1 worse
+                          # on both bodies, learned from 0.01 (auto_0.01) better on one, worse on
+                          # the other, neither significant
 mask_position: true       # x, y grow with the distance walked: values training never saw
 warmup_hold: 10           # each random warm-up gait held 10 RL steps: the reward settles 2-5
                           # steps after a gait change, so i.i.d. draws fill the buffer with
                           # transients only
 phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle: trot and pace
                           # need +-pi, the edge of the paper's box where tanh saturates
-relative_phases: false    # 4 absolute phases (3 relative to FL is the option measured beside)
-decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k)
+relative_phases: false    # 4 absolute phases; 3 relative to FL were no better (kept gait, 3 seeds
+                          # x 2 bodies: samples/learning_curves/curves_options.csv)
+decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k); 2 was
+                          # no better (same runs)
