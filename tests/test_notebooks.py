@@ -65,18 +65,22 @@ def test_morphology_notebook_reads_a_single_run_folder(tmp_path):
     )
 
 
-@pytest.fixture(scope="module")
-def morphology_notebook(tmp_path_factory):
-    """The morphology notebook executed once on its default sample (the kept-gaits multirun)."""
-    folder = tmp_path_factory.mktemp("morphology")
+def _execute_on_its_sample(notebook: str, folder: Path):
+    """``notebook`` executed in ``folder`` on its default sample, its figures in folder/figs."""
     return papermill.execute_notebook(
-        str(NOTEBOOKS / "morphology_search.ipynb"),
+        str(NOTEBOOKS / f"{notebook}.ipynb"),
         str(folder / "out.ipynb"),
         parameters={"FIGURE_DIR": str(folder / "figs")},
         cwd=str(folder),
         kernel_name="python3",
         progress_bar=False,
     )
+
+
+@pytest.fixture(scope="module")
+def morphology_notebook(tmp_path_factory):
+    """The morphology notebook executed once on its default sample (the kept-gaits multirun)."""
+    return _execute_on_its_sample("morphology_search", tmp_path_factory.mktemp("morphology"))
 
 
 def test_morphology_notebook_tests_the_kept_gaits_of_the_search_phase(morphology_notebook):
@@ -159,14 +163,7 @@ def test_gaits_table_iii_is_the_mean_over_run_folders_not_the_best(tmp_path):
                 float(row["distance"]) for row in csv.DictReader(handle)
             )
     assert sorted(expected) == ["Ours (pi_ind)", "Ours (pi_pop)"]
-    executed = papermill.execute_notebook(
-        str(NOTEBOOKS / "gaits.ipynb"),
-        str(tmp_path / "out.ipynb"),
-        parameters={"FIGURE_DIR": str(tmp_path / "figs")},
-        cwd=str(tmp_path),
-        kernel_name="python3",
-        progress_bar=False,
-    )
+    executed = _execute_on_its_sample("gaits", tmp_path)
     (cell,) = [c for c in executed.cells if c.source.rstrip().endswith("TABLE_III.round(3)")]
     lines = cell.outputs[-1]["data"]["text/plain"].splitlines()
     header = lines[0].replace("Ours (", "Ours_(").split()[1:]
