@@ -5,21 +5,24 @@ classical gaits as in ``cpgquad-gaits mode=pso``) once per ``--seeds`` and score
 gait under the evaluation protocol (5 rollout seeds the search never used); rows go to
 ``--out``. Each search keeps its generations in ``--journals``/<body>_<particles>x_s<seed>
 (:mod:`cpgquad.gaits.pso_journal`), where a stopped search continues when run again; its
-``wall_time_s`` is then the last run's. ``table`` joins those rows with a learning-curve CSV
-(``learning_curves.py``: the learned gaits at their last probe, one row per training seed, and
-the classical gaits scored the same way) and prints the table with Welch's t-test of each row
-against the first learned row. With validation columns (``learning_curves.py run --validation
-K``) a row of each run's gait kept by the validation seeds comes first. ``pi_pop`` scores the
-population network of each given ``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop
-after the search) on the body; ``table`` adds their row. ``bodies`` takes each given run's best
-body instead and compares the gait the run kept there with walk, trot and pace (the table of
-the co-optimised bodies).
+``wall_time_s`` is then the last run's. ``budget`` reads finished searches' journals back and
+scores the best gait of their first 1, 2, 5, ... generations the same way: PSO at smaller
+budgets, for comparing with the learner at the same number of rollout steps. ``table`` joins
+the ``pso`` rows with a learning-curve CSV (``learning_curves.py``: the learned gaits at their
+last probe, one row per training seed, and the classical gaits scored the same way) and prints
+the table with Welch's t-test of each row against the first learned row. With validation
+columns (``learning_curves.py run --validation K``) a row of each run's gait kept by the
+validation seeds comes first. ``pi_pop`` scores the population network of each given
+``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on the body;
+``table`` adds their row. ``bodies`` takes each given run's best body instead and compares the
+gait the run kept there with walk, trot and pace (the table of the co-optimised bodies).
 
 Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
 (each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
 sample is its 5 rollouts.
 
     python samples/table3/table3.py pso --body nominal --seeds 0 1 2 --particles 10 --iterations 5
+    python samples/table3/table3.py budget --body nominal --seeds 0 --generations 1 10 100
     python samples/table3/table3.py pi_pop --body nominal --runs multirun/fig5_s*/0
     python samples/table3/table3.py bodies --runs samples/morphology_search_kept_gaits/*_s*
     python samples/table3/table3.py table --body nominal --curves samples/learning_curves/curves.csv
@@ -113,6 +116,59 @@ def pso(args: argparse.Namespace) -> None:
             found = result.evaluation.distance
             print(f"pso seed {seed}: {summary.mean():.3f} +- {summary.sd():.3f} m "
                   f"(search: {found:.3f} m), {wall:.0f} s", flush=True)  # fmt: skip
+
+
+def budget(args: argparse.Namespace) -> None:
+    """PSO at smaller budgets, read off finished searches: for each search seed and each of
+    ``--generations``, the best gait of the first that many generations of the search's journal
+    (as the search ranks them, on its own rollout seed), scored under the evaluation protocol.
+    Rows go to ``--out`` with the rollout steps the search had spent (``rl_steps``)."""
+    from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES
+    from cpgquad.gaits.pso_journal import PSOJournal
+    from cpgquad.gaits.search import score_gait
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
+
+    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
+    body = env_kwargs["morphology"]
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    columns = [
+        "method", "body", "seed", "cpg", "particles", "generations", "rl_steps", *PHASE_NAMES,
+        "search_distance", "distance", "distance_sd", "seeds", "fell",
+    ]  # fmt: skip
+    with _appending(args.out, columns) as (handle, writer):
+        for seed in args.seeds:
+            folder = Path(args.journals) / f"{args.body}_{args.particles}x_s{seed}"
+            journal = PSOJournal(
+                folder, env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
+                particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
+            )  # fmt: skip
+            trials = journal.read()
+            done = 1 + max((t.generation for t in trials), default=-1)
+            if done < max(args.generations):
+                raise SystemExit(f"{folder}: {done} generations, fewer than {args.generations}")
+            protocol = EvaluationProtocol(training_seeds=(seed,))
+            with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
+                scored: dict[tuple[float, ...], Any] = {}  # a best kept for more generations
+                for generations in args.generations:
+                    seen = [t for t in trials if t.generation < generations]
+                    best = max(seen, key=lambda t: t.evaluation.distance)
+                    if best.phases not in scored:
+                        scored[best.phases] = score_gait(
+                            evaluator, body, best.phases, protocol, args.steps
+                        )
+                    summary = scored[best.phases]
+                    writer.writerow({
+                        "method": "pso", "body": args.body, "seed": seed, "cpg": args.cpg,
+                        "particles": args.particles, "generations": generations,
+                        "rl_steps": len(seen) * args.steps,
+                        **dict(zip(PHASE_NAMES, best.phases, strict=True)),
+                        "search_distance": best.evaluation.distance,
+                        **summary.to_row(("distance",)),
+                    })  # fmt: skip
+                    handle.flush()
+                    print(f"pso seed {seed}, {generations} generations ({len(seen)} rollouts): "
+                          f"{summary.mean():.3f} +- {summary.sd():.3f} m "
+                          f"(search: {best.evaluation.distance:.3f} m)", flush=True)  # fmt: skip
 
 
 def pi_pop(args: argparse.Namespace) -> None:
@@ -290,6 +346,16 @@ def main() -> None:
         "--journals", default=str(HERE / "pso_journals"),
         help="one folder per search, where a stopped search continues (cpgquad.gaits.pso_journal)",
     )  # fmt: skip
+    budgeter = sub.add_parser("budget")
+    budgeter.add_argument("--body", default="nominal")
+    budgeter.add_argument("--cpg", default="mg90s")
+    budgeter.add_argument("--seeds", nargs="+", type=int, default=[0])
+    budgeter.add_argument("--particles", type=int, default=30)
+    budgeter.add_argument("--generations", nargs="+", type=int, default=[1, 2, 5, 10, 20, 50, 100])
+    budgeter.add_argument("--steps", type=int, default=100)
+    budgeter.add_argument("--workers", type=int, default=0)
+    budgeter.add_argument("--journals", default=str(HERE / "pso_journals"))
+    budgeter.add_argument("--out", default=str(HERE / "pso_budget.csv"))
     popper = sub.add_parser("pi_pop")
     popper.add_argument("--body", default="nominal")
     popper.add_argument("--cpg", default="mg90s")
@@ -307,7 +373,8 @@ def main() -> None:
     tabler.add_argument("--pi-pop", default=str(HERE / "pi_pop.csv"))
     tabler.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
     args = parser.parse_args()
-    {"pso": pso, "pi_pop": pi_pop, "bodies": bodies, "table": table}[args.command](args)
+    commands = {"pso": pso, "budget": budget, "pi_pop": pi_pop, "bodies": bodies, "table": table}
+    commands[args.command](args)
 
 
 if __name__ == "__main__":
