@@ -11,7 +11,8 @@ ind_pop_fraction: 0.0     # share of D_pop in individual batches (ksluck/Coadapt
 learning_starts: 100      # uniform-random steps before the first update (not in the paper)
 batch_size: 256
 tau: 0.005                # target update weight
-gamma: 0.99
+gamma: 0.99               # 0 and 0.5 were no better (kept gait, 3 seeds x 2 bodies:
+                          # samples/learning_curves/curves_gamma.csv)
 train_freq: 1             # policy update every env step
 gradient_steps: 1         # per RL step; 4 were no better (kept gait, 3 seeds x 2 bodies) at
                           # twice the cost: samples/learning_curves/curves_validation.csv
@@ -39,5 +40,5 @@ phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle:
                           # need +-pi, the edge of the paper's box where tanh saturates
 relative_phases: false    # 4 absolute phases; 3 relative to FL were no better (kept gait, 3 seeds
                           # x 2 bodies: samples/learning_curves/curves_options.csv)
-decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k); 2 was
-                          # no better (same runs)
+decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k); 2 (same
+                          # runs) and 5 (curves_held.csv) were no better

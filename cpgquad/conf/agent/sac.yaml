@@ -9,7 +9,8 @@ buffer_size: 1000000
 learning_starts: 100
 batch_size: 256
 tau: 0.005
-gamma: 0.99
+gamma: 0.99               # with dual_sac 0 and 0.5 were no better (kept gait, 3 seeds x 2
+                          # bodies: samples/learning_curves/curves_gamma.csv)
 train_freq: 1
 gradient_steps: 1         # per RL step; with dual_sac 4 were no better (kept gait, 3 seeds x 2
                           # bodies) at twice the cost: samples/learning_curves/curves_validation.csv
@@ -38,5 +39,5 @@ phase_range: 1.5          # actor box [-1.5 pi, 1.5 pi] wrapped onto the circle:
                           # need +-pi, the edge of the paper's box where tanh saturates
 relative_phases: false    # 4 absolute phases; 3 relative to FL no better (dual_sac's kept gait,
                           # 3 seeds x 2 bodies: samples/learning_curves/curves_options.csv)
-decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k); 2 was
-                          # no better (same runs)
+decision_steps: 1         # one learner action per RL step (k > 1: held k steps, gamma**k); 2 (same
+                          # runs) and 5 (curves_held.csv) were no better
