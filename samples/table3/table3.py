@@ -38,7 +38,10 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from cpgquad.gaits.pso_journal import PSOJournal
 
 HERE = Path(__file__).parent
 GAITS = ("walk", "trot", "pace")
@@ -71,11 +74,23 @@ def _run_config(run: Path) -> dict:
     return yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
 
 
+def _journal(args: argparse.Namespace, env_kwargs: dict, seed: int) -> PSOJournal:
+    """The journal of the search with ``seed`` on ``args.body`` (``pso`` writes it, ``budget``
+    reads it): ``--journals``/<body>_<particles>x_s<seed>."""
+    from cpgquad.gaits import CLASSICAL_GAITS
+    from cpgquad.gaits.pso_journal import PSOJournal
+
+    return PSOJournal(
+        Path(args.journals) / f"{args.body}_{args.particles}x_s{seed}",
+        env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
+        particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
+    )  # fmt: skip
+
+
 def pso(args: argparse.Namespace) -> None:
     import optuna
 
     from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES
-    from cpgquad.gaits.pso_journal import PSOJournal
     from cpgquad.gaits.search import pso_gait_search, score_gait
     from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 
@@ -90,11 +105,7 @@ def pso(args: argparse.Namespace) -> None:
     with _appending(args.out, columns) as (handle, writer):
         for seed in args.seeds:
             protocol = EvaluationProtocol(training_seeds=(seed,))  # the search's rollout seed
-            journal = PSOJournal(
-                Path(args.journals) / f"{args.body}_{args.particles}x_s{seed}",
-                env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
-                particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
-            )  # fmt: skip
+            journal = _journal(args, env_kwargs, seed)
             with (
                 journal.lock(),
                 CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator,
@@ -123,11 +134,12 @@ def budget(args: argparse.Namespace) -> None:
     ``--generations``, the best gait of the first that many generations of the search's journal
     (as the search ranks them, on its own rollout seed), scored under the evaluation protocol.
     Rows go to ``--out`` with the rollout steps the search had spent (``rl_steps``)."""
-    from cpgquad.gaits import CLASSICAL_GAITS, PHASE_NAMES
-    from cpgquad.gaits.pso_journal import PSOJournal
+    from cpgquad.gaits import PHASE_NAMES
     from cpgquad.gaits.search import score_gait
-    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, SeedSummary
 
+    if min(args.generations) < 1:
+        raise SystemExit(f"--generations {args.generations}: each must be >= 1")
     _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
     body = env_kwargs["morphology"]
     kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
@@ -137,18 +149,17 @@ def budget(args: argparse.Namespace) -> None:
     ]  # fmt: skip
     with _appending(args.out, columns) as (handle, writer):
         for seed in args.seeds:
-            folder = Path(args.journals) / f"{args.body}_{args.particles}x_s{seed}"
-            journal = PSOJournal(
-                folder, env_kwargs=env_kwargs, steps=args.steps, rollout_seed=seed,
-                particles=args.particles, swarm_seed=seed, initial=CLASSICAL_GAITS,
-            )  # fmt: skip
+            journal = _journal(args, env_kwargs, seed)
             trials = journal.read()
             done = 1 + max((t.generation for t in trials), default=-1)
             if done < max(args.generations):
-                raise SystemExit(f"{folder}: {done} generations, fewer than {args.generations}")
+                raise SystemExit(
+                    f"{journal.run_dir}: {done} generations on disk; --generations asks for "
+                    f"{max(args.generations)}"
+                )
             protocol = EvaluationProtocol(training_seeds=(seed,))
             with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
-                scored: dict[tuple[float, ...], Any] = {}  # a best kept for more generations
+                scored: dict[tuple[float, ...], SeedSummary] = {}  # a best kept for long
                 for generations in args.generations:
                     seen = [t for t in trials if t.generation < generations]
                     best = max(seen, key=lambda t: t.evaluation.distance)
