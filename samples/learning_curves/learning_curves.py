@@ -146,6 +146,9 @@ def plot(args: argparse.Namespace) -> None:
     import pandas as pd
 
     learned, classical = _learned_and_classical(args.out)
+    if args.classical_from:  # runs without --classical: the same bodies' rows from another file
+        extra = _learned_and_classical(args.classical_from)[1]
+        classical = pd.concat([classical, extra]).drop_duplicates(["body", "agent"])
     if args.kept:
         kept = kept_by_validation(learned)
         learned = pd.concat([learned, kept.assign(agent=kept["agent"] + " (kept)")])
@@ -264,6 +267,9 @@ def main() -> None:
     plotter.add_argument("--figure", default=str(HERE / "curves.png"))
     plotter.add_argument(
         "--kept", action="store_true", help="also draw the gait each run keeps (see `select`)"
+    )
+    plotter.add_argument(
+        "--classical-from", metavar="CSV", help="also take walk/trot/pace rows from this file"
     )
     summariser = sub.add_parser("summary")
     summariser.add_argument("--out", default=str(HERE / "curves.csv"))
