@@ -168,6 +168,39 @@ def test_pso_search_is_elitist_on_its_own_rollouts_and_its_gait_is_scored_apart(
     assert float(played["distance"]) == pytest.approx(float(row["distance"]), abs=1e-9)
 
 
+def test_pso_validated_keeps_the_top_gait_best_on_the_validation_seeds(tmp_path: Path) -> None:
+    """With pso.validation_seeds = 2 and pso.validation_top = 3, the pso_validated row is the
+    gait, among the 3 best distinct ones of pso_trials.csv, with the best mean distance over
+    one rollout per seed 20000 and 20001 computed by hand; it is scored on the evaluation seeds
+    like the pso row, and its evaluations count the validation rollouts too."""
+    small = ["steps=15", "workers=0", "morphology.hind_leg_length=1.1"]
+    pso = "mode=pso", "pso.particles=6", "pso.iterations=2"
+    validated = "pso.validation_seeds=2", "pso.validation_top=3"
+    rows = run_in_process(tmp_path / "pso", *pso, *validated, *small)
+    assert [r["gait"] for r in rows] == ["pso", "pso_validated"]
+    trials = sorted(
+        read_rows(tmp_path / "pso/pso_trials.csv"), key=lambda t: -float(t["distance"])
+    )
+    top: list[tuple[float, ...]] = []
+    for trial in trials:
+        phases = tuple(float(trial[n]) for n in PHASE_NAMES)
+        if phases not in top:
+            top.append(phases)
+    experiment = make_gait_experiment(compose_gaits(*pso, *small))
+
+    def mean_distance(phases, seeds) -> float:
+        rollouts = single_seed_rollouts(experiment, phases, 15, seeds)
+        return statistics.fmean(e.distance for e in rollouts)
+
+    by_validation = [mean_distance(p, [20_000, 20_001]) for p in top[:3]]
+    kept = top[int(np.argmax(by_validation))]
+    assert kept != top[0]  # validation overrules the search's own ranking here
+    row = rows[1]
+    assert tuple(float(row[n]) for n in PHASE_NAMES) == kept
+    assert float(row["distance"]) == pytest.approx(mean_distance(kept, range(10_000, 10_005)))
+    assert int(row["evaluations"]) == 12 + 3 * 2 and int(rows[0]["evaluations"]) == 12
+
+
 def test_a_stopped_pso_search_continues_in_its_folder_as_if_it_had_never_stopped(
     tmp_path: Path, caplog
 ) -> None:
@@ -274,6 +307,9 @@ def compose_gaits(*overrides: str):
         (["steps=0"], "steps"),
         (["evaluation_seeds=4"], "evaluation_seeds = 4 must be a whole number >= 5"),
         (["mode=pso", "seed=10000"], "seed = 10000"),
+        (["mode=pso", "pso.validation_top=0"], "pso.validation_top = 0"),
+        (["mode=pso", "pso.validation_seeds=-1"], "pso.validation_seeds = -1"),
+        (["mode=pso", "seed=20001", "pso.validation_seeds=2"], "of the pso.validation_seeds"),
         (["env=vanilla"], "env"),
     ],
 )

@@ -29,6 +29,9 @@ pso:
   iterations: 100
   seed: 0
   seed_classical: true  # put walk, trot and pace on the first particles of generation 0
+  validation_seeds: 0   # > 0: also a row pso_validated, the best of the search's validation_top
+  validation_top: 10    # best gaits on that many seeds 20000, 20001, ... (the search's best on
+                        # its one rollout seed can be a gait that seed favours: see REPRODUCTION)
 policy:
   path: null         # model.zip (DualSAC or SAC trained on env=cpg) or gait.json
   network: individual  # DualSAC network: individual | population

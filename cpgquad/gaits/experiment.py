@@ -24,7 +24,10 @@ The Hydra run folder receives:
   search's own rollouts, one seed each; the gait it returns is then scored like the others),
   rewritten after each generation with ``pso_search.json`` beside it, so that a search stopped
   at any moment continues when run again in the same folder
-  (:mod:`cpgquad.gaits.pso_journal`);
+  (:mod:`cpgquad.gaits.pso_journal`). With ``pso.validation_seeds`` > 0, ``gaits.csv`` has a
+  second row, ``pso_validated``: of the search's ``pso.validation_top`` best gaits, the one
+  with the best mean over that many validation seeds (20000 on), scored like the others
+  (:func:`~cpgquad.gaits.search.keep_by_validation`);
 - ``<gait>.gif`` (record=true): ``record_steps * N / record_every`` frames, rendered headless.
 
 In mode=policy a trained model's phases can change every step; its row is the learned gait
@@ -54,7 +57,7 @@ from cpgquad.gaits.contacts import trace_gait
 from cpgquad.gaits.learned import learned_gait
 from cpgquad.gaits.pso_journal import PSOJournal
 from cpgquad.gaits.record import GaitRecord
-from cpgquad.gaits.search import pso_gait_search, score_gait
+from cpgquad.gaits.search import keep_by_validation, pso_gait_search, score_gait
 from cpgquad.morphology import LEG_NAMES, XI_COLUMNS, Morphology
 from cpgquad.rollouts import (
     MIN_REPORT_SEEDS,
@@ -62,7 +65,9 @@ from cpgquad.rollouts import (
     EvaluationProtocol,
     SeedSummary,
     evaluation_seeds,
+    validation_protocol,
 )
+from cpgquad.rollouts.protocol import VALIDATION_SEED_BASE
 
 MEASURES = ("distance", "energy", "return")
 """The rollout measures of a ``gaits.csv`` row: each a mean over the evaluation seeds, with sd."""
@@ -84,6 +89,8 @@ class GaitPSOConfig:
     iterations: int = 100
     seed: int = 0
     seed_classical: bool = True  # put walk, trot and pace on the first particles
+    validation_seeds: int = 0  # > 0: also keep the best of the top gaits on that many seeds
+    validation_top: int = 10  # the search's best distinct gaits that validation chooses among
 
 
 @dataclass
@@ -129,6 +136,10 @@ class GaitsSettings:
         require_whole("evaluation_seeds", self.evaluation_seeds, MIN_REPORT_SEEDS)
         if self.mode == "pso":
             self.protocol((self.seed,), f"seed = {self.seed} (the PSO search's rollout seed)")
+            require_whole("pso.validation_seeds", self.pso.validation_seeds, 0)
+            require_whole("pso.validation_top", self.pso.validation_top)
+            if self.pso.validation_seeds:
+                self.validation()
         if self.mode == "policy":
             path = self.policy.path
             if path is None:
@@ -139,6 +150,19 @@ class GaitsSettings:
                 raise ConfigError(
                     f"policy.network = {self.policy.network!r}; choose individual or population"
                 )
+
+    def validation(self) -> EvaluationProtocol:
+        """mode=pso: the ``pso.validation_seeds`` seeds (20000 on) that choose among the
+        search's best gaits, refusing the search's rollout seed ``seed``."""
+        count = self.pso.validation_seeds
+        try:
+            return validation_protocol(count, (self.seed,))
+        except ConfigError:
+            raise ConfigError(
+                f"seed = {self.seed} (the PSO search's rollout seed) is one of the "
+                f"pso.validation_seeds = {count} seeds from {VALIDATION_SEED_BASE}; use a seed "
+                "outside them"
+            ) from None
 
     def protocol(
         self, training_seeds: Sequence[int] = (), used_by: str = "a training seed"
@@ -234,7 +258,24 @@ def _pso(
         f"{settings.seed}), {scored.summary.mean():+.3f} +- {scored.summary.sd():.3f} m over "
         f"the {len(protocol.seeds)} evaluation seeds"
     )
-    return [scored]
+    if not settings.pso.validation_seeds:
+        return [scored]
+    validation = settings.validation()
+    top = settings.pso.validation_top
+    kept, chosen_by = keep_by_validation(
+        evaluator, body, result.trials, top, validation, settings.steps
+    )
+    checked = min(top, len({t.phases for t in result.trials})) * len(validation.seeds)
+    validated = _score(
+        settings, evaluator, body, protocol, "pso_validated", kept.phases,
+        evaluations=len(result.trials) + checked,
+    )  # fmt: skip
+    _LOGGER.info(
+        f"PSO gait kept by {len(validation.seeds)} validation seeds among the {top} best: "
+        f"{chosen_by.mean():+.3f} m over them, {validated.summary.mean():+.3f} +- "
+        f"{validated.summary.sd():.3f} m over the evaluation seeds"
+    )
+    return [scored, validated]
 
 
 def _policy(settings: GaitsSettings, evaluator: CandidateEvaluator, body: Morphology) -> list:

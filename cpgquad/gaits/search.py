@@ -6,6 +6,10 @@ constant phases every step. The PSO is :class:`~cpgquad.optim.PSOSampler` over t
 [-pi, pi], maximising the distance covered; the first particles of generation 0 can be placed
 on given gaits (the classical ones), so the search is elitist with respect to them: the best
 gait found is never worse than the best of those starting gaits under the same rollout.
+
+Ranked on one rollout seed, the search's best of thousands of candidates is partly the one that
+seed happened to favour; :func:`keep_by_validation` re-ranks its top candidates on validation
+seeds, as the learner keeps its gait (:mod:`cpgquad.gaits.probe`).
 """
 
 from __future__ import annotations
@@ -163,3 +167,35 @@ def pso_gait_search(
             break
     best = _best(trials)
     return PSOGaitResult(best.phases, best.evaluation, tuple(trials))
+
+
+def keep_by_validation(
+    evaluator: CandidateEvaluator,
+    morphology: Morphology,
+    trials: Sequence[PSOTrial],
+    top: int,
+    validation: EvaluationProtocol,
+    steps: int,
+) -> tuple[PSOTrial, SeedSummary]:
+    """Of the ``top`` best distinct gaits of a search's ``trials`` (by their own rollout), the
+    one with the largest mean distance over ``validation``'s seeds, and that summary.
+
+    A search that ranks each candidate on one rollout seed returns the best of many noisy
+    draws, which can be a gait that seed favours and others do not; choosing among its best on
+    seeds the search never used, and that the reported number (the evaluation seeds) does not
+    use either, keeps a gait the way the learner keeps its probes. It costs
+    ``top * len(validation.seeds)`` rollouts.
+    """
+    require_whole("top", top)
+    if not trials:
+        raise ConfigError("keep_by_validation needs the trials of a search; got none")
+    candidates: dict[tuple[float, ...], PSOTrial] = {}  # the best trial of each gait
+    for trial in sorted(trials, key=lambda t: t.evaluation.distance, reverse=True):
+        candidates.setdefault(trial.phases, trial)
+        if len(candidates) == top:
+            break
+    scored = [
+        (t, score_gait(evaluator, morphology, t.phases, validation, steps))
+        for t in candidates.values()
+    ]
+    return max(scored, key=lambda pair: pair[1].mean())

@@ -7,15 +7,18 @@ gait under the evaluation protocol (5 rollout seeds the search never used); rows
 (:mod:`cpgquad.gaits.pso_journal`), where a stopped search continues when run again; its
 ``wall_time_s`` is then the last run's. ``budget`` reads finished searches' journals back and
 scores the best gait of their first 1, 2, 5, ... generations the same way: PSO at smaller
-budgets, for comparing with the learner at the same number of rollout steps. ``table`` joins
-the ``pso`` rows with a learning-curve CSV (``learning_curves.py``: the learned gaits at their
-last probe, one row per training seed, and the classical gaits scored the same way) and prints
-the table with Welch's t-test of each row against the first learned row. With validation
-columns (``learning_curves.py run --validation K``) a row of each run's gait kept by the
-validation seeds comes first. ``pi_pop`` scores the population network of each given
-``cpgquad-coopt`` run (its last checkpoint, the paper's pi_pop after the search) on the body;
-``table`` adds their row. ``bodies`` takes each given run's best body instead and compares the
-gait the run kept there with walk, trot and pace (the table of the co-optimised bodies).
+budgets, for comparing with the learner at the same number of rollout steps. ``validated``
+reads them back too and keeps, of each search's ``--top`` best gaits, the best on
+``--validation`` validation seeds (as the learner keeps its probes), scored the same way.
+``table`` joins the ``pso`` (and ``validated``) rows with a learning-curve CSV
+(``learning_curves.py``: the learned gaits at their last probe, one row per training seed, and
+the classical gaits scored the same way) and prints the table with Welch's t-test of each row
+against the first learned row. With validation columns (``learning_curves.py run --validation
+K``) a row of each run's gait kept by the validation seeds comes first. ``pi_pop`` scores the
+population network of each given ``cpgquad-coopt`` run (its last checkpoint, the paper's
+pi_pop after the search) on the body; ``table`` adds their row. ``bodies`` takes each given
+run's best body instead and compares the gait the run kept there with walk, trot and pace (the
+table of the co-optimised bodies).
 
 Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
 (each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
@@ -23,6 +26,7 @@ sample is its 5 rollouts.
 
     python samples/table3/table3.py pso --body nominal --seeds 0 1 2 --particles 10 --iterations 5
     python samples/table3/table3.py budget --body nominal --seeds 0 --generations 1 10 100
+    python samples/table3/table3.py validated --body nominal --seeds 0 --top 10 --validation 3
     python samples/table3/table3.py pi_pop --body nominal --runs multirun/fig5_s*/0
     python samples/table3/table3.py bodies --runs samples/morphology_search_kept_gaits/*_s*
     python samples/table3/table3.py table --body nominal --curves samples/learning_curves/curves.csv
@@ -182,6 +186,51 @@ def budget(args: argparse.Namespace) -> None:
                           f"(search: {best.evaluation.distance:.3f} m)", flush=True)  # fmt: skip
 
 
+def validated(args: argparse.Namespace) -> None:
+    """PSO's gait kept by validation, read off finished searches: for each search seed, of the
+    ``--top`` best distinct gaits of its journal (as the search ranks them, on its own rollout
+    seed), the one best over ``--validation`` validation seeds
+    (:func:`cpgquad.gaits.search.keep_by_validation`, as the learner keeps its probes), scored
+    under the evaluation protocol. One row per search goes to ``--out``."""
+    from cpgquad.gaits import PHASE_NAMES
+    from cpgquad.gaits.search import keep_by_validation, score_gait
+    from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, validation_protocol
+
+    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
+    body = env_kwargs["morphology"]
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    columns = [
+        "method", "body", "seed", "cpg", "particles", "generations", "top", "validation",
+        *PHASE_NAMES, "search_distance", "validation_distance", "distance", "distance_sd",
+        "seeds", "fell",
+    ]  # fmt: skip
+    with _appending(args.out, columns) as (handle, writer):
+        for seed in args.seeds:
+            trials = _journal(args, env_kwargs, seed).read()
+            if not trials:
+                raise SystemExit(f"{args.body}, search seed {seed}: no journal in {args.journals}")
+            validation = validation_protocol(args.validation, training_seeds=(seed,))
+            protocol = EvaluationProtocol(training_seeds=(seed,))
+            with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
+                kept, chosen_by = keep_by_validation(
+                    evaluator, body, trials, args.top, validation, args.steps
+                )
+                summary = score_gait(evaluator, body, kept.phases, protocol, args.steps)
+            writer.writerow({
+                "method": "pso_validated", "body": args.body, "seed": seed, "cpg": args.cpg,
+                "particles": args.particles, "generations": 1 + trials[-1].generation,
+                "top": args.top, "validation": args.validation,
+                **dict(zip(PHASE_NAMES, kept.phases, strict=True)),
+                "search_distance": kept.evaluation.distance,
+                "validation_distance": chosen_by.mean(), **summary.to_row(("distance",)),
+            })  # fmt: skip
+            handle.flush()
+            print(f"pso seed {seed}, kept by {args.validation} validation seeds among the "
+                  f"{args.top} best: {summary.mean():.3f} +- {summary.sd():.3f} m (search: "
+                  f"{kept.evaluation.distance:.3f} m, validation: {chosen_by.mean():.3f} m)",
+                  flush=True)  # fmt: skip
+
+
 def pi_pop(args: argparse.Namespace) -> None:
     """Score the population network of each co-optimisation run in ``--runs`` (its last
     checkpoint) on the body: its learned gait under the evaluation protocol, avoiding the run's
@@ -300,6 +349,14 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
             stats[f"PSO ({particles} x {iterations})"] = (
                 runs["distance"].mean(), runs["distance"].std(ddof=1), len(runs)
             )  # fmt: skip
+    if Path(args.pso_validated).is_file():
+        kept = pd.read_csv(args.pso_validated)
+        kept = kept[kept["body"] == args.body]
+        groups = ["particles", "generations", "top", "validation"]
+        for (particles, generations, top, k), runs in kept.groupby(groups):
+            label = (f"PSO ({particles} x {generations}, kept of its {top} best by {k} "
+                     "validation seeds)")  # fmt: skip
+            stats[label] = (runs["distance"].mean(), runs["distance"].std(ddof=1), len(runs))
     if Path(args.pi_pop).is_file():
         pop = pd.read_csv(args.pi_pop)
         pop = pop[pop["body"] == args.body]
@@ -367,6 +424,17 @@ def main() -> None:
     budgeter.add_argument("--workers", type=int, default=0)
     budgeter.add_argument("--journals", default=str(HERE / "pso_journals"))
     budgeter.add_argument("--out", default=str(HERE / "pso_budget.csv"))
+    keeper = sub.add_parser("validated")
+    keeper.add_argument("--body", default="nominal")
+    keeper.add_argument("--cpg", default="mg90s")
+    keeper.add_argument("--seeds", nargs="+", type=int, default=[0])
+    keeper.add_argument("--particles", type=int, default=30)
+    keeper.add_argument("--top", type=int, default=10)
+    keeper.add_argument("--validation", type=int, default=3)
+    keeper.add_argument("--steps", type=int, default=100)
+    keeper.add_argument("--workers", type=int, default=0)
+    keeper.add_argument("--journals", default=str(HERE / "pso_journals"))
+    keeper.add_argument("--out", default=str(HERE / "pso_validated.csv"))
     popper = sub.add_parser("pi_pop")
     popper.add_argument("--body", default="nominal")
     popper.add_argument("--cpg", default="mg90s")
@@ -381,10 +449,14 @@ def main() -> None:
     tabler.add_argument("--body", default="nominal")
     tabler.add_argument("--curves", default=str(HERE.parent / "learning_curves" / "curves.csv"))
     tabler.add_argument("--pso", default=str(HERE / "pso.csv"))
+    tabler.add_argument("--pso-validated", default=str(HERE / "pso_validated.csv"))
     tabler.add_argument("--pi-pop", default=str(HERE / "pi_pop.csv"))
     tabler.add_argument("--agents", nargs="+", default=["dual_sac", "dual_sac_paper"])
     args = parser.parse_args()
-    commands = {"pso": pso, "budget": budget, "pi_pop": pi_pop, "bodies": bodies, "table": table}
+    commands = {
+        "pso": pso, "budget": budget, "validated": validated, "pi_pop": pi_pop, "bodies": bodies,
+        "table": table,
+    }  # fmt: skip
     commands[args.command](args)
 
 
