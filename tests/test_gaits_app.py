@@ -169,36 +169,38 @@ def test_pso_search_is_elitist_on_its_own_rollouts_and_its_gait_is_scored_apart(
 
 
 def test_pso_validated_keeps_the_top_gait_best_on_the_validation_seeds(tmp_path: Path) -> None:
-    """With pso.validation_seeds = 2 and pso.validation_top = 3, the pso_validated row is the
-    gait, among the 3 best distinct ones of pso_trials.csv, with the best mean distance over
-    one rollout per seed 20000 and 20001 computed by hand; it is scored on the evaluation seeds
-    like the pso row, and its evaluations count the validation rollouts too."""
+    """With pso.validation_seeds = 2, pso.validation_top = 5 and pso.validation_separation =
+    1.5, the pso_validated row is the gait, among the 5 best of pso_trials.csv that are more
+    than 1.5 rad apart on some leg, with the best mean distance over one rollout per seed 20000
+    and 20001 computed by hand; it is scored on the evaluation seeds like the pso row, and its
+    evaluations count the validation rollouts too."""
     small = ["steps=15", "workers=0", "morphology.hind_leg_length=1.1"]
     pso = "mode=pso", "pso.particles=6", "pso.iterations=2"
-    validated = "pso.validation_seeds=2", "pso.validation_top=3"
+    validated = "pso.validation_seeds=2", "pso.validation_top=5", "pso.validation_separation=1.5"
     rows = run_in_process(tmp_path / "pso", *pso, *validated, *small)
     assert [r["gait"] for r in rows] == ["pso", "pso_validated"]
-    trials = sorted(
-        read_rows(tmp_path / "pso/pso_trials.csv"), key=lambda t: -float(t["distance"])
-    )
-    top: list[tuple[float, ...]] = []
-    for trial in trials:
-        phases = tuple(float(trial[n]) for n in PHASE_NAMES)
-        if phases not in top:
-            top.append(phases)
+    ranked = sorted(read_rows(tmp_path / "pso/pso_trials.csv"), key=lambda t: -float(t["distance"]))
+    ranked_phases = [np.array([float(t[n]) for n in PHASE_NAMES]) for t in ranked]
+    apart: list[np.ndarray] = []  # best first, each more than 1.5 rad from those before
+    for phases in ranked_phases:
+        gaps = [np.abs((phases - other + np.pi) % (2 * np.pi) - np.pi).max() for other in apart]
+        if all(gap > 1.5 for gap in gaps):
+            apart.append(phases)
+    top = [tuple(p.tolist()) for p in apart[:5]]
+    assert top != [tuple(p.tolist()) for p in ranked_phases[:5]]  # the separation counts here
     experiment = make_gait_experiment(compose_gaits(*pso, *small))
 
     def mean_distance(phases, seeds) -> float:
         rollouts = single_seed_rollouts(experiment, phases, 15, seeds)
         return statistics.fmean(e.distance for e in rollouts)
 
-    by_validation = [mean_distance(p, [20_000, 20_001]) for p in top[:3]]
+    by_validation = [mean_distance(p, [20_000, 20_001]) for p in top]
     kept = top[int(np.argmax(by_validation))]
     assert kept != top[0]  # validation overrules the search's own ranking here
     row = rows[1]
     assert tuple(float(row[n]) for n in PHASE_NAMES) == kept
     assert float(row["distance"]) == pytest.approx(mean_distance(kept, range(10_000, 10_005)))
-    assert int(row["evaluations"]) == 12 + 3 * 2 and int(rows[0]["evaluations"]) == 12
+    assert int(row["evaluations"]) == 12 + 5 * 2 and int(rows[0]["evaluations"]) == 12
 
 
 def test_a_stopped_pso_search_continues_in_its_folder_as_if_it_had_never_stopped(
@@ -309,6 +311,7 @@ def compose_gaits(*overrides: str):
         (["mode=pso", "seed=10000"], "seed = 10000"),
         (["mode=pso", "pso.validation_top=0"], "pso.validation_top = 0"),
         (["mode=pso", "pso.validation_seeds=-1"], "pso.validation_seeds = -1"),
+        (["mode=pso", "pso.validation_separation=4.0"], "pso.validation_separation = 4.0"),
         (["mode=pso", "seed=20001", "pso.validation_seeds=2"], "of the pso.validation_seeds"),
         (["env=vanilla"], "env"),
     ],

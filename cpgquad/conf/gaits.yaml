@@ -32,6 +32,8 @@ pso:
   validation_seeds: 0   # > 0: also a row pso_validated, the best of the search's validation_top
   validation_top: 10    # best gaits on that many seeds 20000, 20001, ... (the search's best on
                         # its one rollout seed can be a gait that seed favours: see REPRODUCTION)
+  validation_separation: 0.3  # rad: each of those gaits this far from the others on some leg
+                              # (a converged swarm's best trials are one gait)
 policy:
   path: null         # model.zip (DualSAC or SAC trained on env=cpg) or gait.json
   network: individual  # DualSAC network: individual | population

@@ -25,8 +25,9 @@ The Hydra run folder receives:
   rewritten after each generation with ``pso_search.json`` beside it, so that a search stopped
   at any moment continues when run again in the same folder
   (:mod:`cpgquad.gaits.pso_journal`). With ``pso.validation_seeds`` > 0, ``gaits.csv`` has a
-  second row, ``pso_validated``: of the search's ``pso.validation_top`` best gaits, the one
-  with the best mean over that many validation seeds (20000 on), scored like the others
+  second row, ``pso_validated``: of the search's ``pso.validation_top`` best gaits (each more
+  than ``pso.validation_separation`` rad from the others on some leg), the one with the best
+  mean over that many validation seeds (20000 on), scored like the others
   (:func:`~cpgquad.gaits.search.keep_by_validation`);
 - ``<gait>.gif`` (record=true): ``record_steps * N / record_every`` frames, rendered headless.
 
@@ -39,6 +40,7 @@ as are its contact trace and video; the evaluation seeds must avoid the model's 
 from __future__ import annotations
 
 import logging
+import math
 import time
 import zipfile
 from collections.abc import Mapping, Sequence
@@ -90,7 +92,8 @@ class GaitPSOConfig:
     seed: int = 0
     seed_classical: bool = True  # put walk, trot and pace on the first particles
     validation_seeds: int = 0  # > 0: also keep the best of the top gaits on that many seeds
-    validation_top: int = 10  # the search's best distinct gaits that validation chooses among
+    validation_top: int = 10  # the search's best gaits that validation chooses among,
+    validation_separation: float = 0.3  # each more than this many rad from the others on a leg
 
 
 @dataclass
@@ -138,6 +141,11 @@ class GaitsSettings:
             self.protocol((self.seed,), f"seed = {self.seed} (the PSO search's rollout seed)")
             require_whole("pso.validation_seeds", self.pso.validation_seeds, 0)
             require_whole("pso.validation_top", self.pso.validation_top)
+            if not 0.0 <= self.pso.validation_separation < math.pi:
+                raise ConfigError(
+                    f"pso.validation_separation = {self.pso.validation_separation} rad: "
+                    "must be in [0, pi)"
+                )
             if self.pso.validation_seeds:
                 self.validation()
         if self.mode == "policy":
@@ -262,18 +270,19 @@ def _pso(
         return [scored]
     validation = settings.validation()
     top = settings.pso.validation_top
-    kept, chosen_by = keep_by_validation(
-        evaluator, body, result.trials, top, validation, settings.steps
-    )
-    checked = min(top, len({t.phases for t in result.trials})) * len(validation.seeds)
+    kept = keep_by_validation(
+        evaluator, body, result.trials, top, validation, settings.steps,
+        settings.pso.validation_separation,
+    )  # fmt: skip
     validated = _score(
-        settings, evaluator, body, protocol, "pso_validated", kept.phases,
-        evaluations=len(result.trials) + checked,
+        settings, evaluator, body, protocol, "pso_validated", kept.trial.phases,
+        evaluations=len(result.trials) + kept.candidates * len(validation.seeds),
     )  # fmt: skip
     _LOGGER.info(
-        f"PSO gait kept by {len(validation.seeds)} validation seeds among the {top} best: "
-        f"{chosen_by.mean():+.3f} m over them, {validated.summary.mean():+.3f} +- "
-        f"{validated.summary.sd():.3f} m over the evaluation seeds"
+        f"PSO gait kept by {len(validation.seeds)} validation seeds among the search's "
+        f"{kept.candidates} best gaits: {kept.validation.mean():+.3f} m over them, "
+        f"{validated.summary.mean():+.3f} +- {validated.summary.sd():.3f} m over the "
+        "evaluation seeds"
     )
     return [scored, validated]
 

@@ -169,6 +169,22 @@ def pso_gait_search(
     return PSOGaitResult(best.phases, best.evaluation, tuple(trials))
 
 
+def _phase_gap(a: Sequence[float], b: Sequence[float]) -> float:
+    """The largest leg-by-leg angle between two phase vectors, in [0, pi] rad."""
+    difference = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return float(np.abs(np.angle(np.exp(1j * difference))).max())
+
+
+@dataclass(frozen=True)
+class ValidatedGait:
+    """The gait :func:`keep_by_validation` keeps: its trial in the search, its rollouts on the
+    validation seeds and how many of the search's gaits were rolled out there."""
+
+    trial: PSOTrial
+    validation: SeedSummary
+    candidates: int
+
+
 def keep_by_validation(
     evaluator: CandidateEvaluator,
     morphology: Morphology,
@@ -176,26 +192,34 @@ def keep_by_validation(
     top: int,
     validation: EvaluationProtocol,
     steps: int,
-) -> tuple[PSOTrial, SeedSummary]:
-    """Of the ``top`` best distinct gaits of a search's ``trials`` (by their own rollout), the
-    one with the largest mean distance over ``validation``'s seeds, and that summary.
+    separation: float = 0.0,
+) -> ValidatedGait:
+    """Of the ``top`` best gaits of a search's ``trials`` (by their own rollout) that lie more
+    than ``separation`` rad apart on some leg, the one with the largest mean distance over
+    ``validation``'s seeds.
 
     A search that ranks each candidate on one rollout seed returns the best of many noisy
     draws, which can be a gait that seed favours and others do not; choosing among its best on
     seeds the search never used, and that the reported number (the evaluation seeds) does not
-    use either, keeps a gait the way the learner keeps its probes. It costs
-    ``top * len(validation.seeds)`` rollouts.
+    use either, keeps a gait the way the learner keeps its probes. A converged swarm's best
+    trials are one gait a few hundredths of a rad wide, so ``separation`` (e.g. 0.3 rad) makes
+    the candidates different gaits; 0 only drops repeats. It costs ``top *
+    len(validation.seeds)`` rollouts at most.
     """
     require_whole("top", top)
     if not trials:
         raise ConfigError("keep_by_validation needs the trials of a search; got none")
-    candidates: dict[tuple[float, ...], PSOTrial] = {}  # the best trial of each gait
+    if not 0.0 <= separation < math.pi:
+        raise ConfigError(f"separation = {separation} rad: must be in [0, pi)")
+    candidates: list[PSOTrial] = []  # best first, each apart from those before it
     for trial in sorted(trials, key=lambda t: t.evaluation.distance, reverse=True):
-        candidates.setdefault(trial.phases, trial)
-        if len(candidates) == top:
-            break
+        if all(_phase_gap(trial.phases, c.phases) > separation for c in candidates):
+            candidates.append(trial)
+            if len(candidates) == top:
+                break
     scored = [
-        (t, score_gait(evaluator, morphology, t.phases, validation, steps))
-        for t in candidates.values()
+        ValidatedGait(t, score_gait(evaluator, morphology, t.phases, validation, steps), 0)
+        for t in candidates
     ]
-    return max(scored, key=lambda pair: pair[1].mean())
+    best = max(scored, key=lambda gait: gait.validation.mean())
+    return ValidatedGait(best.trial, best.validation, len(candidates))

@@ -8,9 +8,9 @@ gait under the evaluation protocol (5 rollout seeds the search never used); rows
 ``wall_time_s`` is then the last run's. ``budget`` reads finished searches' journals back and
 scores the best gait of their first 1, 2, 5, ... generations the same way: PSO at smaller
 budgets, for comparing with the learner at the same number of rollout steps. ``validated``
-reads them back too and keeps, of each search's ``--top`` best gaits, the best on
-``--validation`` validation seeds (as the learner keeps its probes), scored the same way.
-``table`` joins the ``pso`` (and ``validated``) rows with a learning-curve CSV
+reads them back too and keeps, of each search's ``--top`` best gaits (``--separation`` rad
+apart), the best on ``--validation`` validation seeds (as the learner keeps its probes),
+scored the same way. ``table`` joins the ``pso`` (and ``validated``) rows with a learning-curve CSV
 (``learning_curves.py``: the learned gaits at their last probe, one row per training seed, and
 the classical gaits scored the same way) and prints the table with Welch's t-test of each row
 against the first learned row. With validation columns (``learning_curves.py run --validation
@@ -200,7 +200,8 @@ def validated(args: argparse.Namespace) -> None:
     body = env_kwargs["morphology"]
     kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
     columns = [
-        "method", "body", "seed", "cpg", "particles", "generations", "top", "validation",
+        "method", "body", "seed", "cpg", "particles", "generations", "top", "separation",
+        "validation",
         *PHASE_NAMES, "search_distance", "validation_distance", "distance", "distance_sd",
         "seeds", "fell",
     ]  # fmt: skip
@@ -212,23 +213,24 @@ def validated(args: argparse.Namespace) -> None:
             validation = validation_protocol(args.validation, training_seeds=(seed,))
             protocol = EvaluationProtocol(training_seeds=(seed,))
             with CandidateEvaluator(kwargs, args.steps, 1.0, args.workers, seed) as evaluator:
-                kept, chosen_by = keep_by_validation(
-                    evaluator, body, trials, args.top, validation, args.steps
+                kept = keep_by_validation(
+                    evaluator, body, trials, args.top, validation, args.steps, args.separation
                 )
-                summary = score_gait(evaluator, body, kept.phases, protocol, args.steps)
+                summary = score_gait(evaluator, body, kept.trial.phases, protocol, args.steps)
             writer.writerow({
                 "method": "pso_validated", "body": args.body, "seed": seed, "cpg": args.cpg,
                 "particles": args.particles, "generations": 1 + trials[-1].generation,
-                "top": args.top, "validation": args.validation,
-                **dict(zip(PHASE_NAMES, kept.phases, strict=True)),
-                "search_distance": kept.evaluation.distance,
-                "validation_distance": chosen_by.mean(), **summary.to_row(("distance",)),
+                "top": kept.candidates, "separation": args.separation,
+                "validation": args.validation,
+                **dict(zip(PHASE_NAMES, kept.trial.phases, strict=True)),
+                "search_distance": kept.trial.evaluation.distance,
+                "validation_distance": kept.validation.mean(), **summary.to_row(("distance",)),
             })  # fmt: skip
             handle.flush()
-            print(f"pso seed {seed}, kept by {args.validation} validation seeds among the "
-                  f"{args.top} best: {summary.mean():.3f} +- {summary.sd():.3f} m (search: "
-                  f"{kept.evaluation.distance:.3f} m, validation: {chosen_by.mean():.3f} m)",
-                  flush=True)  # fmt: skip
+            print(f"pso seed {seed}, kept by {args.validation} validation seeds among its "
+                  f"{kept.candidates} best gaits: {summary.mean():.3f} +- {summary.sd():.3f} m "
+                  f"(search: {kept.trial.evaluation.distance:.3f} m, validation: "
+                  f"{kept.validation.mean():.3f} m)", flush=True)  # fmt: skip
 
 
 def pi_pop(args: argparse.Namespace) -> None:
@@ -352,10 +354,10 @@ def _samples(args: argparse.Namespace) -> dict[str, tuple[float, float, int]]:
     if Path(args.pso_validated).is_file():
         kept = pd.read_csv(args.pso_validated)
         kept = kept[kept["body"] == args.body]
-        groups = ["particles", "generations", "top", "validation"]
-        for (particles, generations, top, k), runs in kept.groupby(groups):
-            label = (f"PSO ({particles} x {generations}, kept of its {top} best by {k} "
-                     "validation seeds)")  # fmt: skip
+        groups = ["particles", "generations", "top", "separation", "validation"]
+        for (particles, generations, top, apart, k), runs in kept.groupby(groups):
+            label = (f"PSO ({particles} x {generations}, kept of its {top} best gaits "
+                     f"{apart} rad apart by {k} validation seeds)")  # fmt: skip
             stats[label] = (runs["distance"].mean(), runs["distance"].std(ddof=1), len(runs))
     if Path(args.pi_pop).is_file():
         pop = pd.read_csv(args.pi_pop)
@@ -430,6 +432,7 @@ def main() -> None:
     keeper.add_argument("--seeds", nargs="+", type=int, default=[0])
     keeper.add_argument("--particles", type=int, default=30)
     keeper.add_argument("--top", type=int, default=10)
+    keeper.add_argument("--separation", type=float, default=0.3, help="rad, on some leg")
     keeper.add_argument("--validation", type=int, default=3)
     keeper.add_argument("--steps", type=int, default=100)
     keeper.add_argument("--workers", type=int, default=0)
