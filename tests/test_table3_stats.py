@@ -25,12 +25,12 @@ def p_value():
 
 
 def test_two_samples_give_welchs_p(p_value) -> None:
-    learned, pso = (5.084, 1.113, 5), (7.057, 0.053, 2)
+    learned, pso = (5.084, 1.113, 5), (5.579, 2.561, 3)
     a, b = learned[1] ** 2 / learned[2], pso[1] ** 2 / pso[2]
     statistic = (learned[0] - pso[0]) / math.sqrt(a + b)
     dof = (a + b) ** 2 / (a**2 / (learned[2] - 1) + b**2 / (pso[2] - 1))
     assert p_value(learned, pso) == pytest.approx(2 * t.sf(abs(statistic), dof), rel=1e-9)
-    assert p_value(learned, pso) == pytest.approx(0.0164, abs=5e-5)  # REPRODUCTION.md's value
+    assert p_value(learned, pso) == pytest.approx(0.776, abs=5e-4)  # REPRODUCTION.md's value
 
 
 def test_a_single_value_gives_the_one_sample_p_of_the_reference(p_value) -> None:
