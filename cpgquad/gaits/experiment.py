@@ -92,8 +92,8 @@ class GaitPSOConfig:
     seed: int = 0
     seed_classical: bool = True  # put walk, trot and pace on the first particles
     validation_seeds: int = 0  # > 0: also keep the best of the top gaits on that many seeds
-    validation_top: int = 10  # the search's best gaits that validation chooses among,
-    validation_separation: float = 0.3  # each more than this many rad from the others on a leg
+    validation_top: int = 10  # how many of the search's best gaits validation chooses among
+    validation_separation: float = 0.3  # rad: each that far from the others on some leg
 
 
 @dataclass

@@ -218,8 +218,7 @@ def keep_by_validation(
             if len(candidates) == top:
                 break
     scored = [
-        ValidatedGait(t, score_gait(evaluator, morphology, t.phases, validation, steps), 0)
-        for t in candidates
+        (t, score_gait(evaluator, morphology, t.phases, validation, steps)) for t in candidates
     ]
-    best = max(scored, key=lambda gait: gait.validation.mean())
-    return ValidatedGait(best.trial, best.validation, len(candidates))
+    trial, summary = max(scored, key=lambda pair: pair[1].mean())
+    return ValidatedGait(trial, summary, len(candidates))

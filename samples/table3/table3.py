@@ -188,8 +188,8 @@ def budget(args: argparse.Namespace) -> None:
 
 def validated(args: argparse.Namespace) -> None:
     """PSO's gait kept by validation, read off finished searches: for each search seed, of the
-    ``--top`` best distinct gaits of its journal (as the search ranks them, on its own rollout
-    seed), the one best over ``--validation`` validation seeds
+    ``--top`` best gaits of its journal ``--separation`` rad apart (as the search ranks them, on
+    its own rollout seed), the one best over ``--validation`` validation seeds
     (:func:`cpgquad.gaits.search.keep_by_validation`, as the learner keeps its probes), scored
     under the evaluation protocol. One row per search goes to ``--out``."""
     from cpgquad.gaits import PHASE_NAMES
@@ -201,8 +201,7 @@ def validated(args: argparse.Namespace) -> None:
     kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
     columns = [
         "method", "body", "seed", "cpg", "particles", "generations", "top", "separation",
-        "validation",
-        *PHASE_NAMES, "search_distance", "validation_distance", "distance", "distance_sd",
+        "validation", *PHASE_NAMES, "search_distance", "validation_distance", "distance", "distance_sd",
         "seeds", "fell",
     ]  # fmt: skip
     with _appending(args.out, columns) as (handle, writer):
