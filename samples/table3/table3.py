@@ -201,8 +201,8 @@ def validated(args: argparse.Namespace) -> None:
     kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
     columns = [
         "method", "body", "seed", "cpg", "particles", "generations", "top", "separation",
-        "validation", *PHASE_NAMES, "search_distance", "validation_distance", "distance", "distance_sd",
-        "seeds", "fell",
+        "validation", *PHASE_NAMES, "search_distance", "validation_distance", "distance",
+        "distance_sd", "seeds", "fell",
     ]  # fmt: skip
     with _appending(args.out, columns) as (handle, writer):
         for seed in args.seeds:
