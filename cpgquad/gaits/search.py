@@ -22,6 +22,7 @@ import numpy as np
 import optuna
 from optuna.distributions import FloatDistribution
 
+from cpgquad.agents.phases import wrap_phases
 from cpgquad.errors import ConfigError, require_whole
 from cpgquad.gaits.classical import PHASE_NAMES
 from cpgquad.morphology import Morphology
@@ -171,8 +172,7 @@ def pso_gait_search(
 
 def _phase_gap(a: Sequence[float], b: Sequence[float]) -> float:
     """The largest leg-by-leg angle between two phase vectors, in [0, pi] rad."""
-    difference = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
-    return float(np.abs(np.angle(np.exp(1j * difference))).max())
+    return float(np.abs(wrap_phases(np.subtract(a, b))).max())
 
 
 @dataclass(frozen=True)

@@ -78,9 +78,17 @@ def _run_config(run: Path) -> dict:
     return yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
 
 
+def _search_setup(args: argparse.Namespace) -> tuple[dict, Any, dict]:
+    """The gait searches' env kwargs on ``args.body`` at ``args.cpg``, that body, and the
+    kwargs without it (what :class:`~cpgquad.rollouts.CandidateEvaluator` takes)."""
+    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
+    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    return env_kwargs, env_kwargs["morphology"], kwargs
+
+
 def _journal(args: argparse.Namespace, env_kwargs: dict, seed: int) -> PSOJournal:
     """The journal of the search with ``seed`` on ``args.body`` (``pso`` writes it, ``budget``
-    reads it): ``--journals``/<body>_<particles>x_s<seed>."""
+    and ``validated`` read it): ``--journals``/<body>_<particles>x_s<seed>."""
     from cpgquad.gaits import CLASSICAL_GAITS
     from cpgquad.gaits.pso_journal import PSOJournal
 
@@ -99,9 +107,7 @@ def pso(args: argparse.Namespace) -> None:
     from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
-    body = env_kwargs["morphology"]
-    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    env_kwargs, body, kwargs = _search_setup(args)
     columns = [
         "method", "body", "seed", "cpg", "particles", "iterations", "wall_time_s",
         *PHASE_NAMES, "search_distance", "distance", "distance_sd", "seeds", "fell",
@@ -144,9 +150,7 @@ def budget(args: argparse.Namespace) -> None:
 
     if min(args.generations) < 1:
         raise SystemExit(f"--generations {args.generations}: each must be >= 1")
-    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
-    body = env_kwargs["morphology"]
-    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    env_kwargs, body, kwargs = _search_setup(args)
     columns = [
         "method", "body", "seed", "cpg", "particles", "generations", "rl_steps", *PHASE_NAMES,
         "search_distance", "distance", "distance_sd", "seeds", "fell",
@@ -196,9 +200,7 @@ def validated(args: argparse.Namespace) -> None:
     from cpgquad.gaits.search import keep_by_validation, score_gait
     from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol, validation_protocol
 
-    _, env_kwargs = _setup("dual_sac", args.cpg, args.body)
-    body = env_kwargs["morphology"]
-    kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
+    env_kwargs, body, kwargs = _search_setup(args)
     columns = [
         "method", "body", "seed", "cpg", "particles", "generations", "top", "separation",
         "validation", *PHASE_NAMES, "search_distance", "validation_distance", "distance",
