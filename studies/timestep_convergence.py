@@ -1,7 +1,9 @@
 """Convergence of the 100-step distance in the physics step and the solver iterations.
 
     python studies/timestep_convergence.py [--steps 100] [--cpg paper] [--servo hobby]
-        [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--seeds 1] [--out table.md]
+        [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--seeds 1] [--first-seed 0]
+        [--raw rollouts.csv] [--out table.md]
+    python studies/timestep_convergence.py --table-from a.csv b.csv [--settings ...] [--out t.md]
 
 The RL step stays one CPG cycle of N mini-steps of dt = 1/240 s (eq 23); a setting ``SxI`` is
 S physics steps per mini-step (``sim.substeps``: physics dt = 1/(240 S) s) and I PyBullet
@@ -15,12 +17,21 @@ iterations, the same S at the fewest iterations; for ``+``, the unperturbed sett
 With ``--seeds K`` (K > 1) each cell is the mean +- sd over rollout seeds 0..K-1 (the seed sets
 the CPG's random start phases, as in the evaluation protocol), and the criterion is applied to
 the means: a chaotic rollout's single distance need not settle, its distribution must.
-Welch's t-test then says whether a mean difference beyond 5 % is resolved by the K seeds.
+Welch's t-test then says whether a mean difference beyond 5 % is resolved by the K seeds, and
+a last table gives each difference of means with its 95 % confidence interval from the paired
+per-seed differences (both settings run the same seeds).
+
+``--raw`` keeps every rollout's distance in a CSV, rewritten whole after each batch of
+``--batch`` seeds, so a stopped run keeps its finished rollouts and a rerun with the same
+``--raw`` does only the missing ones. Runs over different seed ranges (``--first-seed``) can go
+on separate cores; ``--table-from`` merges their CSVs into one table without simulating.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import csv
 import dataclasses
 import time
 from pathlib import Path
@@ -28,6 +39,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from cpgquad.atomic import write_table
 from cpgquad.cpg import CPGParams
 from cpgquad.envs import SimParams
 from cpgquad.gaits import CLASSICAL_GAITS
@@ -44,6 +56,18 @@ CPGS = {"paper": 10.0, "mg90s": 4.0}
 """CPG frequency f in Hz of conf/cpg/paper.yaml and conf/cpg/mg90s.yaml."""
 TOLERANCE, FLOOR, PERTURBATION = 0.05, 0.01, 1e-6
 Setting = tuple[int, int, bool]
+RAW_COLUMNS = (
+    "steps",
+    "servo",
+    "cpg",
+    "substeps",
+    "iterations",
+    "perturbed",
+    "body",
+    "gait",
+    "seed",
+    "distance",
+)
 
 
 def parse(text: str) -> Setting:
@@ -56,34 +80,109 @@ def name(setting: Setting) -> str:
     return f"1/{240 * substeps} s, {iterations} it" + (", +1e-6 rad" if perturbed else "")
 
 
-def distances(
-    steps: int, cpgs: list[str], servo: str, settings: list[Setting], seeds: int = 1
-) -> dict:
-    """``{(cpg, body, gait): {setting: distances in m, one per rollout seed 0..seeds-1}}``."""
-    out: dict = {}
-    gaits = np.repeat(np.array(list(CLASSICAL_GAITS.values())), seeds, axis=0)
-    rollout_seeds = list(range(seeds)) * len(CLASSICAL_GAITS)
-    for cpg_name in cpgs:
-        for setting in settings:
-            substeps, iterations, perturbed = setting
-            sim = dataclasses.replace(SimParams(), substeps=substeps, solver_iterations=iterations)
-            kwargs = {
-                "sim": sim,
-                "cpg": CPGParams(f=CPGS[cpg_name], dt=sim.dt),
-                "robot": RobotSpec(servo=servo),
-            }
-            phases = gaits + (PERTURBATION if perturbed else 0.0)
-            start = time.perf_counter()
-            with CandidateEvaluator(env_kwargs=kwargs, horizon=steps, seed=0) as evaluator:
-                for body_name, body in BODIES.items():
-                    results = evaluator.evaluate(
-                        ConstantPhases(phases), [body] * len(phases), steps, rollout_seeds
+def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
+    """``{(cpg, setting, body, gait, seed): distance}`` of the rollouts in ``--raw`` CSVs,
+    which must all be of ``steps``-step rollouts with ``servo``."""
+    rollouts: dict[tuple, float] = {}
+    for path in paths:
+        with path.open(newline="") as handle:
+            for row in csv.DictReader(handle):
+                if (int(row["steps"]), row["servo"]) != (steps, servo):
+                    raise SystemExit(
+                        f"{path} holds {row['steps']}-step rollouts with servo {row['servo']}; "
+                        f"this run is of {steps} steps with servo {servo} (--steps, --servo)"
                     )
-                    for index, gait in enumerate(CLASSICAL_GAITS):
-                        rows = results[index * seeds : (index + 1) * seeds]
-                        key = (cpg_name, body_name, gait)
-                        out.setdefault(key, {})[setting] = np.array([r.distance for r in rows])
-            print(f"{cpg_name} {name(setting)}: {time.perf_counter() - start:.0f} s", flush=True)
+                setting = (int(row["substeps"]), int(row["iterations"]), row["perturbed"] == "1")
+                key = (row["cpg"], setting, row["body"], row["gait"], int(row["seed"]))
+                rollouts[key] = float(row["distance"])
+    return rollouts
+
+
+def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) -> None:
+    rows = [
+        dict(
+            zip(
+                RAW_COLUMNS,
+                (steps, servo, cpg, s, i, int(p), body, gait, seed, f"{d:.6f}"),
+                strict=True,
+            )
+        )
+        for (cpg, (s, i, p), body, gait, seed), d in sorted(rollouts.items())
+    ]
+    write_table(path, RAW_COLUMNS, rows)
+
+
+def evaluator_for(setting: Setting, cpg_name: str, servo: str, steps: int) -> CandidateEvaluator:
+    substeps, iterations, _ = setting
+    sim = dataclasses.replace(SimParams(), substeps=substeps, solver_iterations=iterations)
+    kwargs = {
+        "sim": sim,
+        "cpg": CPGParams(f=CPGS[cpg_name], dt=sim.dt),
+        "robot": RobotSpec(servo=servo),
+    }
+    return CandidateEvaluator(env_kwargs=kwargs, horizon=steps, seed=0)
+
+
+def simulate(
+    steps: int,
+    cpg_name: str,
+    servo: str,
+    settings: list[Setting],
+    seeds: list[int],
+    rollouts: dict[tuple, float],
+    raw: Path | None = None,
+    batch: int = 10,
+) -> None:
+    """Add to ``rollouts`` the distance in m of every (setting, body, gait, seed) it lacks.
+
+    ``batch`` seeds at a time go through every setting and body, so a stopped run has its
+    settings compared on the same seeds; ``rollouts`` is saved to ``raw`` after each batch.
+    """
+    start = time.perf_counter()
+    with contextlib.ExitStack() as stack:
+        evaluators = {
+            s: stack.enter_context(evaluator_for(s, cpg_name, servo, steps)) for s in settings
+        }
+        for first in range(0, len(seeds), batch):
+            for setting, evaluator in evaluators.items():
+                for body_name, body in BODIES.items():
+                    todo = [
+                        (gait, seed)
+                        for gait in CLASSICAL_GAITS
+                        for seed in seeds[first : first + batch]
+                        if (cpg_name, setting, body_name, gait, seed) not in rollouts
+                    ]
+                    if not todo:
+                        continue
+                    offset = PERTURBATION if setting[2] else 0.0
+                    phases = np.array([CLASSICAL_GAITS[gait] for gait, _ in todo]) + offset
+                    results = evaluator.evaluate(
+                        ConstantPhases(phases), [body] * len(todo), steps, [s for _, s in todo]
+                    )
+                    for (gait, seed), result in zip(todo, results, strict=True):
+                        rollouts[(cpg_name, setting, body_name, gait, seed)] = result.distance
+            if raw is not None:
+                write_raw(raw, rollouts, steps, servo)
+            done = min(first + batch, len(seeds))
+            print(f"{cpg_name}: {done} seeds, {time.perf_counter() - start:.0f} s", flush=True)
+
+
+def distances(rollouts: dict[tuple, float], settings: list[Setting]) -> dict:
+    """``{(cpg, body, gait): {setting: distances in m, by seed}}`` for the seeds that every
+    setting of the cell has, so that each comparison is between the same rollout seeds."""
+    out: dict = {}
+    for cpg in CPGS:
+        for body in BODIES:
+            for gait in CLASSICAL_GAITS:
+                by_setting = {
+                    s: {k[4]: d for k, d in rollouts.items() if k[:4] == (cpg, s, body, gait)}
+                    for s in settings
+                }
+                common = sorted(set.intersection(*(set(d) for d in by_setting.values())))
+                if common:
+                    out[(cpg, body, gait)] = {
+                        s: np.array([d[seed] for seed in common]) for s, d in by_setting.items()
+                    }
     return out
 
 
@@ -109,9 +208,20 @@ def cell(values: np.ndarray) -> str:
     return f"{values.mean():.3f} +- {values.std(ddof=1):.3f}"
 
 
+def difference(coarse: np.ndarray, fine: np.ndarray) -> str:
+    """The mean difference ``coarse - fine`` with its 95 % confidence interval from the paired
+    per-seed differences, both as % of the mean of ``fine``."""
+    diffs = coarse - fine
+    half = stats.t.ppf(0.975, len(diffs) - 1) * diffs.std(ddof=1) / np.sqrt(len(diffs))
+    scale = 100.0 / abs(fine.mean())
+    low, high = (diffs.mean() - half) * scale, (diffs.mean() + half) * scale
+    return f"{diffs.mean() * scale:+.1f} % [{low:+.1f}, {high:+.1f}]"
+
+
 def table(results: dict, settings: list[Setting]) -> str:
     refs = {s: reference(s, settings) for s in settings}
-    seeds = len(next(iter(next(iter(results.values())).values())))
+    counts = {len(next(iter(row.values()))) for row in results.values()}
+    seeds = min(counts)
     resolved = dict.fromkeys(settings, 0)
     lines = [
         "| CPG | body | gait | " + " | ".join(name(s) for s in settings) + " |",
@@ -129,7 +239,8 @@ def table(results: dict, settings: list[Setting]) -> str:
                 resolved[setting] += p_value < 0.05
             cells.append(f"{cell(row[setting])}{'' if ok else ' *'}")
         lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
-    what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {seeds} rollout seeds"
+    count = f"{seeds}" if len(counts) == 1 else f"{seeds}-{max(counts)}"
+    what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {count} rollout seeds"
     lines += [
         "",
         f"Distance in m after {what}; `*`: more than 5 % (and 1 cm) from its reference.",
@@ -138,12 +249,28 @@ def table(results: dict, settings: list[Setting]) -> str:
         + (" beyond 5 % and p < 0.05 |" if seeds > 1 else ""),
         "| --- | --- | ---: |" + (" ---: |" if seeds > 1 else ""),
     ]
-    for setting, ref in refs.items():
-        if ref is not None:
-            extra = f" {resolved[setting]} |" if seeds > 1 else ""
-            lines.append(
-                f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |{extra}"
-            )
+    compared = {s: ref for s, ref in refs.items() if ref is not None}
+    for setting, ref in compared.items():
+        extra = f" {resolved[setting]} |" if seeds > 1 else ""
+        lines.append(
+            f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |{extra}"
+        )
+    if seeds > 1:
+        lines += [
+            "",
+            "| CPG | body | gait | "
+            + " | ".join(f"{name(s)} - {name(r)}" for s, r in compared.items())
+            + " |",
+            "| --- | --- | --- |" + " ---: |" * len(compared),
+        ]
+        for (cpg, body, gait), row in results.items():
+            cells = [difference(row[s], row[r]) for s, r in compared.items()]
+            lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
+        lines += [
+            "",
+            "Difference of the means as % of the reference's mean, with its 95 % confidence "
+            "interval from the paired per-seed differences.",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -158,14 +285,27 @@ def main() -> None:
         default=["1x50", "2x50", "4x50", "5x50", "8x50", "10x50", "5x100", "5x50+"],
         help="SxI: S physics steps per mini-step, I solver iterations; + perturbs the phases",
     )
-    parser.add_argument("--seeds", type=int, default=1, help="rollout seeds 0..K-1 per cell")
+    parser.add_argument("--seeds", type=int, default=1, help="rollout seeds per cell")
+    parser.add_argument("--first-seed", type=int, default=0, help="the first rollout seed")
+    parser.add_argument("--batch", type=int, default=10, help="seeds per evaluator call")
+    parser.add_argument("--raw", type=Path, default=None, help="keep every rollout here (CSV)")
+    parser.add_argument(
+        "--table-from", type=Path, nargs="+", default=None, help="only tabulate these --raw CSVs"
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
     args = parser.parse_args()
     settings = [parse(s) for s in args.settings]
-    results: dict = {}
-    for cpg in args.cpg:  # the table so far after each CPG, so a stopped run keeps its part
-        results.update(distances(args.steps, [cpg], args.servo, settings, args.seeds))
-        text = table(results, settings)
+    if args.table_from is not None:
+        rollouts = read_raw(args.table_from, args.steps, args.servo)
+        cpgs = sorted({key[0] for key in rollouts}, key=list(CPGS).index)
+    else:
+        existing = [args.raw] if args.raw is not None and args.raw.exists() else []
+        rollouts, cpgs = read_raw(existing, args.steps, args.servo), args.cpg
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    for cpg in cpgs:  # the table so far after each CPG, so a stopped run keeps its part
+        if args.table_from is None:
+            simulate(args.steps, cpg, args.servo, settings, seeds, rollouts, args.raw, args.batch)
+        text = table(distances(rollouts, settings), settings)
         print(text, flush=True)
         if args.out is not None:
             args.out.write_text(text)
