@@ -99,15 +99,24 @@ def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
 
 
 def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) -> None:
+    """Save ``rollouts`` (as :func:`read_raw` returns them) to ``path``, atomically; each
+    distance is written in full, so the tables of a resumed run are those of an unbroken one."""
     rows = [
-        dict(
-            zip(
-                RAW_COLUMNS,
-                (steps, servo, cpg, s, i, int(p), body, gait, seed, f"{d:.6f}"),
-                strict=True,
-            )
+        {
+            "steps": steps,
+            "servo": servo,
+            "cpg": cpg,
+            "substeps": substeps,
+            "iterations": iterations,
+            "perturbed": int(perturbed),
+            "body": body,
+            "gait": gait,
+            "seed": seed,
+            "distance": f"{distance:.17g}",
+        }
+        for (cpg, (substeps, iterations, perturbed), body, gait, seed), distance in sorted(
+            rollouts.items()
         )
-        for (cpg, (s, i, p), body, gait, seed), d in sorted(rollouts.items())
     ]
     write_table(path, RAW_COLUMNS, rows)
 

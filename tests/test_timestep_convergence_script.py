@@ -1,0 +1,73 @@
+"""The time-step study script: its paired confidence interval, its resumable rollout file.
+
+``studies/timestep_convergence.py`` decides the default physics step in the project's docs, so
+the interval it prints is checked against the t-interval written out by hand, and a resumed run
+against an unbroken one on real (short) rollouts.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.stats import t
+
+SCRIPT = Path(__file__).resolve().parents[1] / "studies" / "timestep_convergence.py"
+COARSE, FINE = (5, 50, False), (10, 50, False)
+
+
+@pytest.fixture(scope="module")
+def study():
+    spec = importlib.util.spec_from_file_location("timestep_convergence_script", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_difference_is_the_paired_t_interval_in_percent_of_the_reference(study) -> None:
+    coarse, fine = np.array([1.1, 1.2, 0.9, 1.3]), np.array([1.0, 1.0, 1.0, 1.2])
+    diffs = [0.1, 0.2, -0.1, 0.1]  # mean 0.075, sd 0.1258; t(0.975, 3) = 3.182
+    mean, sd = sum(diffs) / 4, np.sqrt(sum((d - 0.075) ** 2 for d in diffs) / 3)
+    half = t.ppf(0.975, 3) * sd / 2  # sqrt(4) seeds
+    scale = 100 / 1.05  # the reference's mean
+    expected = f"{mean * scale:+.1f} % [{(mean - half) * scale:+.1f}, {(mean + half) * scale:+.1f}]"
+    assert study.difference(coarse, fine) == expected == "+7.1 % [-11.9, +26.2]"
+
+
+def test_cells_compare_settings_on_the_seeds_both_have(study) -> None:
+    rollouts = {("paper", COARSE, "nominal", "walk", seed): 0.1 * seed for seed in range(4)}
+    rollouts |= {("paper", FINE, "nominal", "walk", seed): 1.0 + seed for seed in (1, 3, 5)}
+    cells = study.distances(rollouts, [COARSE, FINE])
+    assert list(cells) == [("paper", "nominal", "walk")]
+    row = cells[("paper", "nominal", "walk")]
+    np.testing.assert_array_equal(row[COARSE], [0.1, 0.30000000000000004])
+    np.testing.assert_array_equal(row[FINE], [2.0, 4.0])
+
+
+def test_a_resumed_run_redoes_only_the_missing_rollouts_and_equals_an_unbroken_one(
+    study, tmp_path
+) -> None:
+    raw = tmp_path / "rollouts.csv"
+    unbroken: dict = {}
+    study.simulate(2, "paper", "hobby", [COARSE], [0, 1], unbroken, raw, batch=1)
+    assert len(unbroken) == 3 * 3 * 2  # bodies x gaits x seeds
+    assert study.read_raw([raw], 2, "hobby") == unbroken  # every digit kept
+
+    resumed = study.read_raw([raw], 2, "hobby")
+    del resumed[("paper", COARSE, "hind legs longer", "pace", 1)]
+    kept = ("paper", COARSE, "nominal", "trot", 0)
+    resumed[kept] = 99.0  # a rollout the resumed run must not redo
+    study.simulate(2, "paper", "hobby", [COARSE], [0, 1], resumed, raw, batch=1)
+    assert resumed.pop(kept) == 99.0
+    assert resumed == {key: d for key, d in unbroken.items() if key != kept}
+
+
+def test_a_rollout_file_of_other_steps_or_servo_is_refused(study, tmp_path) -> None:
+    raw = tmp_path / "rollouts.csv"
+    study.write_raw(raw, {("paper", COARSE, "nominal", "walk", 0): 0.5}, 100, "hobby")
+    with pytest.raises(SystemExit, match=r"100-step rollouts with servo hobby.*50 steps"):
+        study.read_raw([raw], 50, "hobby")
+    with pytest.raises(SystemExit, match="this run is of 100 steps with servo ideal"):
+        study.read_raw([raw], 100, "ideal")
