@@ -7,12 +7,14 @@
 
 The RL step stays one CPG cycle of N mini-steps of dt = 1/240 s (eq 23); a setting ``SxI`` is
 S physics steps per mini-step (``sim.substeps``: physics dt = 1/(240 S) s) and I PyBullet
-solver iterations; ``SxI+`` is the same with every phase moved by 1e-6 rad, which shows how
-much a rollout's distance changes for a perturbation far below any physics error (the
-sensitivity floor of the comparison). With ``--seeds 1`` every rollout of one (CPG, body,
-gait) uses seed 0, and a setting counts as converged for a rollout when its distance is within
-5 % (or 1 cm) of the next finer setting's: the next larger S at the same I; for more
-iterations, the same S at the fewest iterations; for ``+``, the unperturbed setting.
+solver iterations; ``SxIeE`` sets PyBullet's contact ERP to E (the fraction of a penetration
+removed per physics step; default ``sim.contact_erp``); ``SxI+`` is the same with every phase
+moved by 1e-6 rad, which shows how much a rollout's distance changes for a perturbation far
+below any physics error (the sensitivity floor of the comparison). With ``--seeds 1`` every
+rollout of one (CPG, body, gait) uses seed 0, and a setting counts as converged for a rollout
+when its distance is within 5 % (or 1 cm) of the next finer setting's: the next larger S at
+the same I (whatever its ERP: list one ERP per S); for more iterations, the same S at the
+fewest iterations; for ``+``, the unperturbed setting.
 
 With ``--seeds K`` (K > 1) each cell is the mean +- sd over rollout seeds 0..K-1 (the seed sets
 the CPG's random start phases, as in the evaluation protocol), and the criterion is applied to
@@ -32,7 +34,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
-import dataclasses
 import time
 from pathlib import Path
 
@@ -55,7 +56,9 @@ BODIES = {
 CPGS = {"paper": 10.0, "mg90s": 4.0}
 """CPG frequency f in Hz of conf/cpg/paper.yaml and conf/cpg/mg90s.yaml."""
 TOLERANCE, FLOOR, PERTURBATION = 0.05, 0.01, 1e-6
-Setting = tuple[int, int, bool]
+DEFAULT_ERP = SimParams().contact_erp
+Setting = tuple[int, int, bool, float]
+"""(substeps S, solver iterations I, phases perturbed, contact ERP)."""
 RAW_COLUMNS = (
     "steps",
     "servo",
@@ -63,6 +66,7 @@ RAW_COLUMNS = (
     "substeps",
     "iterations",
     "perturbed",
+    "contact_erp",
     "body",
     "gait",
     "seed",
@@ -71,13 +75,19 @@ RAW_COLUMNS = (
 
 
 def parse(text: str) -> Setting:
-    substeps, _, iterations = text.rstrip("+").partition("x")
-    return int(substeps), int(iterations), text.endswith("+")
+    """``SxI``, ``SxIeE`` (contact ERP E instead of the default), either with ``+``."""
+    substeps, _, rest = text.rstrip("+").partition("x")
+    iterations, _, erp = rest.partition("e")
+    return int(substeps), int(iterations), text.endswith("+"), float(erp or DEFAULT_ERP)
 
 
 def name(setting: Setting) -> str:
-    substeps, iterations, perturbed = setting
-    return f"1/{240 * substeps} s, {iterations} it" + (", +1e-6 rad" if perturbed else "")
+    substeps, iterations, perturbed, erp = setting
+    return (
+        f"1/{240 * substeps} s, {iterations} it"
+        + (f", ERP {erp:g}" if erp != DEFAULT_ERP else "")
+        + (", +1e-6 rad" if perturbed else "")
+    )
 
 
 def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
@@ -92,7 +102,12 @@ def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
                         f"{path} holds {row['steps']}-step rollouts with servo {row['servo']}; "
                         f"this run is of {steps} steps with servo {servo} (--steps, --servo)"
                     )
-                setting = (int(row["substeps"]), int(row["iterations"]), row["perturbed"] == "1")
+                setting = (
+                    int(row["substeps"]),
+                    int(row["iterations"]),
+                    row["perturbed"] == "1",
+                    float(row["contact_erp"]),
+                )
                 key = (row["cpg"], setting, row["body"], row["gait"], int(row["seed"]))
                 rollouts[key] = float(row["distance"])
     return rollouts
@@ -109,12 +124,13 @@ def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) 
             "substeps": substeps,
             "iterations": iterations,
             "perturbed": int(perturbed),
+            "contact_erp": erp,
             "body": body,
             "gait": gait,
             "seed": seed,
             "distance": f"{distance:.17g}",
         }
-        for (cpg, (substeps, iterations, perturbed), body, gait, seed), distance in sorted(
+        for (cpg, (substeps, iterations, perturbed, erp), body, gait, seed), distance in sorted(
             rollouts.items()
         )
     ]
@@ -122,8 +138,8 @@ def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) 
 
 
 def evaluator_for(setting: Setting, cpg_name: str, servo: str, steps: int) -> CandidateEvaluator:
-    substeps, iterations, _ = setting
-    sim = dataclasses.replace(SimParams(), substeps=substeps, solver_iterations=iterations)
+    substeps, iterations, _, erp = setting
+    sim = SimParams(substeps=substeps, solver_iterations=iterations, contact_erp=erp)
     kwargs = {
         "sim": sim,
         "cpg": CPGParams(f=CPGS[cpg_name], dt=sim.dt),
@@ -197,14 +213,16 @@ def distances(rollouts: dict[tuple, float], settings: list[Setting]) -> dict:
 
 def reference(setting: Setting, settings: list[Setting]) -> Setting | None:
     """The setting ``setting`` is compared with (see the module docstring)."""
-    substeps, iterations, perturbed = setting
+    substeps, iterations, perturbed, erp = setting
     if perturbed:
-        return (substeps, iterations, False) if (substeps, iterations, False) in settings else None
-    fewest = min(i for _, i, p in settings if not p)
+        unperturbed = (substeps, iterations, False, erp)
+        return unperturbed if unperturbed in settings else None
+    fewest = min(i for _, i, p, _ in settings if not p)
     if iterations > fewest:
-        return (substeps, fewest, False) if (substeps, fewest, False) in settings else None
-    finer = sorted(s for s, i, p in settings if i == iterations and not p and s > substeps)
-    return (finer[0], iterations, False) if finer else None
+        fewer = (substeps, fewest, False, erp)
+        return fewer if fewer in settings else None
+    finer = sorted(s for s in settings if s[1] == iterations and not s[2] and s[0] > substeps)
+    return finer[0] if finer else None
 
 
 def converged(coarse: float, fine: float) -> bool:
@@ -292,7 +310,8 @@ def main() -> None:
         "--settings",
         nargs="+",
         default=["1x50", "2x50", "4x50", "5x50", "8x50", "10x50", "5x100", "5x50+"],
-        help="SxI: S physics steps per mini-step, I solver iterations; + perturbs the phases",
+        help="SxI[eE]: S physics steps per mini-step, I solver iterations, contact ERP E; "
+        "+ perturbs the phases",
     )
     parser.add_argument("--seeds", type=int, default=1, help="rollout seeds per cell")
     parser.add_argument("--first-seed", type=int, default=0, help="the first rollout seed")
@@ -304,6 +323,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
     args = parser.parse_args()
     settings = [parse(s) for s in args.settings]
+    steps_listed = [s[:3] for s in settings]
+    if len(set(steps_listed)) < len(steps_listed):
+        parser.error(f"--settings {' '.join(args.settings)}: one ERP per S, I and + only")
     if args.table_from is not None:
         rollouts = read_raw(args.table_from, args.steps, args.servo)
         cpgs = sorted({key[0] for key in rollouts}, key=list(CPGS).index)

@@ -15,7 +15,7 @@ import pytest
 from scipy.stats import t
 
 SCRIPT = Path(__file__).resolve().parents[1] / "studies" / "timestep_convergence.py"
-COARSE, FINE = (5, 50, False), (10, 50, False)
+COARSE, FINE = (5, 50, False, 0.2), (10, 50, False, 0.2)
 
 
 @pytest.fixture(scope="module")
@@ -71,3 +71,11 @@ def test_a_rollout_file_of_other_steps_or_servo_is_refused(study, tmp_path) -> N
         study.read_raw([raw], 50, "hobby")
     with pytest.raises(SystemExit, match="this run is of 100 steps with servo ideal"):
         study.read_raw([raw], 100, "ideal")
+
+
+def test_a_setting_names_its_physics_step_iterations_erp_and_perturbation(study) -> None:
+    assert study.parse("5x50") == (5, 50, False, 0.2)  # sim.contact_erp's default
+    assert study.parse("10x50e0.1+") == (10, 50, True, 0.1)
+    assert study.name(study.parse("10x50e0.1+")) == "1/2400 s, 50 it, ERP 0.1, +1e-6 rad"
+    assert study.reference(FINE, [COARSE, (10, 50, False, 0.1), FINE]) is None
+    assert study.reference(COARSE, [COARSE, (10, 50, False, 0.1)]) == (10, 50, False, 0.1)
