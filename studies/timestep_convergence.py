@@ -18,10 +18,10 @@ fewest iterations; for ``+``, the unperturbed setting.
 
 With ``--seeds K`` (K > 1) each cell is the mean +- sd over rollout seeds 0..K-1 (the seed sets
 the CPG's random start phases, as in the evaluation protocol), and the criterion is applied to
-the means: a chaotic rollout's single distance need not settle, its distribution must.
-Welch's t-test then says whether a mean difference beyond 5 % is resolved by the K seeds, and
-a last table gives each difference of means with its 95 % confidence interval from the paired
-per-seed differences (both settings run the same seeds).
+the means: a chaotic rollout's single distance need not settle, its distribution must. A last
+table gives each difference of means with its 95 % confidence interval from the paired per-seed
+differences (both settings run the same seeds), and the summary counts the cells whose interval
+lies inside +-5 % (shown to agree) and outside it (shown to differ).
 
 ``--raw`` keeps every rollout's distance in a CSV, rewritten whole after each batch of
 ``--batch`` seeds, so a stopped run keeps its finished rollouts and a rerun with the same
@@ -235,36 +235,43 @@ def cell(values: np.ndarray) -> str:
     return f"{values.mean():.3f} +- {values.std(ddof=1):.3f}"
 
 
-def difference(coarse: np.ndarray, fine: np.ndarray) -> str:
-    """The mean difference ``coarse - fine`` with its 95 % confidence interval from the paired
-    per-seed differences, both as % of the mean of ``fine``."""
+def interval(coarse: np.ndarray, fine: np.ndarray) -> tuple[float, float, float]:
+    """The mean of the paired per-seed differences ``coarse - fine`` in m, and its 95 %
+    confidence interval (Student's t)."""
     diffs = coarse - fine
     half = stats.t.ppf(0.975, len(diffs) - 1) * diffs.std(ddof=1) / np.sqrt(len(diffs))
+    return diffs.mean(), diffs.mean() - half, diffs.mean() + half
+
+
+def difference(coarse: np.ndarray, fine: np.ndarray) -> str:
+    """:func:`interval` as % of the mean of ``fine``."""
     scale = 100.0 / abs(fine.mean())
-    low, high = (diffs.mean() - half) * scale, (diffs.mean() + half) * scale
-    return f"{diffs.mean() * scale:+.1f} % [{low:+.1f}, {high:+.1f}]"
+    mean, low, high = (value * scale for value in interval(coarse, fine))
+    return f"{mean:+.1f} % [{low:+.1f}, {high:+.1f}]"
 
 
 def table(results: dict, settings: list[Setting]) -> str:
     refs = {s: reference(s, settings) for s in settings}
+    compared = {s: ref for s, ref in refs.items() if ref is not None}
     counts = {len(next(iter(row.values()))) for row in results.values()}
     seeds = min(counts)
-    resolved = dict.fromkeys(settings, 0)
+    within, shown_within, shown_beyond = ({s: 0 for s in compared} for _ in range(3))
     lines = [
         "| CPG | body | gait | " + " | ".join(name(s) for s in settings) + " |",
         "| --- | --- | --- |" + " ---: |" * len(settings),
     ]
-    within = dict.fromkeys(settings, 0)
     for (cpg, body, gait), row in results.items():
-        cells = []
-        for setting in settings:
-            ref = refs[setting]
-            ok = ref is None or converged(row[setting].mean(), row[ref].mean())
-            within[setting] += ok
-            if not ok and seeds > 1:
-                p_value = stats.ttest_ind(row[setting], row[ref], equal_var=False).pvalue
-                resolved[setting] += p_value < 0.05
-            cells.append(f"{cell(row[setting])}{'' if ok else ' *'}")
+        for setting, ref in compared.items():
+            within[setting] += converged(row[setting].mean(), row[ref].mean())
+            if seeds > 1:
+                tolerance = max(TOLERANCE * abs(row[ref].mean()), FLOOR)
+                _, low, high = interval(row[setting], row[ref])
+                shown_within[setting] += -tolerance <= low and high <= tolerance
+                shown_beyond[setting] += low > tolerance or high < -tolerance
+        cells = [
+            cell(row[s]) + ("" if r is None or converged(row[s].mean(), row[r].mean()) else " *")
+            for s, r in refs.items()
+        ]
         lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
     count = f"{seeds}" if len(counts) == 1 else f"{seeds}-{max(counts)}"
     what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {count} rollout seeds"
@@ -273,12 +280,11 @@ def table(results: dict, settings: list[Setting]) -> str:
         f"Distance in m after {what}; `*`: more than 5 % (and 1 cm) from its reference.",
         "",
         "| setting | compared with | within 5 % |"
-        + (" beyond 5 % and p < 0.05 |" if seeds > 1 else ""),
-        "| --- | --- | ---: |" + (" ---: |" if seeds > 1 else ""),
+        + (" 95 % CI within 5 % | 95 % CI beyond 5 % |" if seeds > 1 else ""),
+        "| --- | --- | ---: |" + (" ---: | ---: |" if seeds > 1 else ""),
     ]
-    compared = {s: ref for s, ref in refs.items() if ref is not None}
     for setting, ref in compared.items():
-        extra = f" {resolved[setting]} |" if seeds > 1 else ""
+        extra = f" {shown_within[setting]} | {shown_beyond[setting]} |" if seeds > 1 else ""
         lines.append(
             f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |{extra}"
         )
@@ -296,7 +302,9 @@ def table(results: dict, settings: list[Setting]) -> str:
         lines += [
             "",
             "Difference of the means as % of the reference's mean, with its 95 % confidence "
-            "interval from the paired per-seed differences.",
+            "interval from the paired per-seed differences (both settings ran the same seeds). "
+            "`95 % CI within 5 %`: the interval lies inside +-5 % (or +-1 cm), so the means are "
+            "shown to agree; `beyond`: it lies outside, so they are shown to differ.",
         ]
     return "\n".join(lines) + "\n"
 
