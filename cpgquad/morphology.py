@@ -187,6 +187,8 @@ class Morphology:
 
 SERVO_MODELS = ("hobby", "ideal")
 """The values of ``RobotSpec.servo``: an MG90S on the firmware, or the paper's ideal motor."""
+FOOT_SHAPES = ("flat", "round")
+"""The values of ``RobotSpec.foot``: the leg's flat printed end, or a hemispherical cap."""
 SERVO_FRAME_PERIOD_US = 20_000
 """50 Hz: the pulse frame analogue hobby servos such as the MG90S expect."""
 
@@ -204,6 +206,10 @@ class RobotSpec:
     (rad/s), ``servo_lag`` the time constant (s) of its position loop, ``servo_deadband`` the
     error (rad) it ignores, ``servo_frame_period_us`` the period of the firmware's pulses, the
     one number both the simulator and the exported sketch use.
+
+    ``foot`` (:data:`FOOT_SHAPES`) is what touches the floor: ``flat``, the rim of the leg
+    cylinder's flat end, or ``round``, a sphere of the leg's radius ending where the flat end
+    does (a collision shape only: the leg's mass and inertia are the cylinder's either way).
     """
 
     body_length: float = 0.110
@@ -214,6 +220,7 @@ class RobotSpec:
     leg_radius: float = 0.005
     leg_density: float = 1240.0
     edge_offset: float = 0.010
+    foot: str = "flat"
     servo: str = "hobby"
     servo_max_torque: float = 0.176
     servo_max_velocity: float = 10.47
@@ -228,9 +235,11 @@ class RobotSpec:
             raise ConfigError(
                 f"RobotSpec: servo = {self.servo!r}; allowed: {', '.join(SERVO_MODELS)}"
             )
+        if self.foot not in FOOT_SHAPES:
+            raise ConfigError(f"RobotSpec: foot = {self.foot!r}; allowed: {', '.join(FOOT_SHAPES)}")
         require_whole("RobotSpec: servo_frame_period_us", self.servo_frame_period_us)
         for f in fields(self):
-            if f.name in ("servo", "servo_frame_period_us"):
+            if f.name in ("foot", "servo", "servo_frame_period_us"):
                 continue
             value = require_finite(f"RobotSpec: {f.name}", getattr(self, f.name))
             if f.name == "servo_deadband" and value < 0:

@@ -172,6 +172,23 @@ def _set_inertial(link: dict, inertial: LinkInertial, origin_z: float) -> None:
         block["inertia"][f"@{axis}"] = _fmt(getattr(inertial, axis))
 
 
+def _round_foot_collision(length: float, radius: float) -> list[dict]:
+    """A leg's collision shapes with a round foot: the cylinder shortened by ``radius`` and a
+    sphere of ``radius`` at its end, so the foot's lowest point is where the flat end's is
+    when the leg hangs straight down, and the cylinder's rim can never reach the floor first."""
+    shaft = length - radius
+    return [
+        {
+            "origin": {"@xyz": f"0 0 {_fmt(-shaft / 2)}", "@rpy": "0 0 0"},
+            "geometry": {"cylinder": {"@length": _fmt(shaft), "@radius": _fmt(radius)}},
+        },
+        {
+            "origin": {"@xyz": f"0 0 {_fmt(-shaft)}", "@rpy": "0 0 0"},
+            "geometry": {"sphere": {"@radius": _fmt(radius)}},
+        },
+    ]
+
+
 def render_urdf(morphology: Morphology, spec: RobotSpec | None = None) -> str:
     """The URDF text of ``morphology`` (the template with every scaled value rewritten)."""
     spec = spec or RobotSpec()
@@ -188,12 +205,15 @@ def render_urdf(morphology: Morphology, spec: RobotSpec | None = None) -> str:
 
     for name in LEG_NAMES:
         leg = links[f"{name}_leg"]
+        length, radius = geometry.leg_length[name], geometry.leg_radius[name]
         _set_inertial(leg, geometry.leg[name], geometry.leg_origin_z[name])
         for part in ("visual", "collision"):
             leg[part]["origin"]["@xyz"] = f"0 0 {_fmt(geometry.leg_origin_z[name])}"
             cylinder = leg[part]["geometry"]["cylinder"]
-            cylinder["@length"] = _fmt(geometry.leg_length[name])
-            cylinder["@radius"] = _fmt(geometry.leg_radius[name])
+            cylinder["@length"] = _fmt(length)
+            cylinder["@radius"] = _fmt(radius)
+        if spec.foot == "round":
+            leg["collision"] = _round_foot_collision(length, radius)
         joint = joints[f"{name}_joint"]
         joint["origin"]["@xyz"] = " ".join(_fmt(v) for v in geometry.joint_xyz[name])
         limit = joint["limit"]

@@ -1,6 +1,6 @@
 """Convergence of the 100-step distance in the physics step and the solver iterations.
 
-    python studies/timestep_convergence.py [--steps 100] [--cpg paper] [--servo hobby]
+    python studies/timestep_convergence.py [--steps 100] [--cpg paper] [--servo hobby] [--foot flat]
         [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--seeds 1] [--first-seed 0]
         [--raw rollouts.csv] [--out table.md]
     python studies/timestep_convergence.py --table-from a.csv b.csv [--settings ...] [--out t.md]
@@ -35,6 +35,7 @@ import argparse
 import contextlib
 import csv
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -62,6 +63,7 @@ Setting = tuple[int, int, bool, float]
 RAW_COLUMNS = (
     "steps",
     "servo",
+    "foot",
     "cpg",
     "substeps",
     "iterations",
@@ -90,17 +92,30 @@ def name(setting: Setting) -> str:
     )
 
 
-def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
+@dataclass(frozen=True)
+class Conditions:
+    """What every rollout of a run shares: RL steps, ``robot.servo`` and ``robot.foot``."""
+
+    steps: int = 100
+    servo: str = "hobby"
+    foot: str = "flat"
+
+    def __str__(self) -> str:
+        return f"{self.steps}-step rollouts, servo {self.servo}, foot {self.foot}"
+
+
+def read_raw(paths: list[Path], conditions: Conditions) -> dict[tuple, float]:
     """``{(cpg, setting, body, gait, seed): distance}`` of the rollouts in ``--raw`` CSVs,
-    which must all be of ``steps``-step rollouts with ``servo``."""
+    which must all be of ``conditions``."""
     rollouts: dict[tuple, float] = {}
     for path in paths:
         with path.open(newline="") as handle:
             for row in csv.DictReader(handle):
-                if (int(row["steps"]), row["servo"]) != (steps, servo):
+                held = Conditions(int(row["steps"]), row["servo"], row["foot"])
+                if held != conditions:
                     raise SystemExit(
-                        f"{path} holds {row['steps']}-step rollouts with servo {row['servo']}; "
-                        f"this run is of {steps} steps with servo {servo} (--steps, --servo)"
+                        f"{path} holds {held}; this run is of {conditions} "
+                        "(--steps, --servo, --foot)"
                     )
                 setting = (
                     int(row["substeps"]),
@@ -113,13 +128,14 @@ def read_raw(paths: list[Path], steps: int, servo: str) -> dict[tuple, float]:
     return rollouts
 
 
-def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) -> None:
+def write_raw(path: Path, rollouts: dict[tuple, float], conditions: Conditions) -> None:
     """Save ``rollouts`` (as :func:`read_raw` returns them) to ``path``, atomically; each
     distance is written in full, so the tables of a resumed run are those of an unbroken one."""
     rows = [
         {
-            "steps": steps,
-            "servo": servo,
+            "steps": conditions.steps,
+            "servo": conditions.servo,
+            "foot": conditions.foot,
             "cpg": cpg,
             "substeps": substeps,
             "iterations": iterations,
@@ -137,21 +153,20 @@ def write_raw(path: Path, rollouts: dict[tuple, float], steps: int, servo: str) 
     write_table(path, RAW_COLUMNS, rows)
 
 
-def evaluator_for(setting: Setting, cpg_name: str, servo: str, steps: int) -> CandidateEvaluator:
+def evaluator_for(setting: Setting, cpg_name: str, conditions: Conditions) -> CandidateEvaluator:
     substeps, iterations, _, erp = setting
     sim = SimParams(substeps=substeps, solver_iterations=iterations, contact_erp=erp)
     kwargs = {
         "sim": sim,
         "cpg": CPGParams(f=CPGS[cpg_name], dt=sim.dt),
-        "robot": RobotSpec(servo=servo),
+        "robot": RobotSpec(servo=conditions.servo, foot=conditions.foot),
     }
-    return CandidateEvaluator(env_kwargs=kwargs, horizon=steps, seed=0)
+    return CandidateEvaluator(env_kwargs=kwargs, horizon=conditions.steps, seed=0)
 
 
 def simulate(
-    steps: int,
+    conditions: Conditions,
     cpg_name: str,
-    servo: str,
     settings: list[Setting],
     seeds: list[int],
     rollouts: dict[tuple, float],
@@ -166,7 +181,7 @@ def simulate(
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
         evaluators = {
-            s: stack.enter_context(evaluator_for(s, cpg_name, servo, steps)) for s in settings
+            s: stack.enter_context(evaluator_for(s, cpg_name, conditions)) for s in settings
         }
         for first in range(0, len(seeds), batch):
             for setting, evaluator in evaluators.items():
@@ -182,12 +197,12 @@ def simulate(
                     offset = PERTURBATION if setting[2] else 0.0
                     phases = np.array([CLASSICAL_GAITS[gait] for gait, _ in todo]) + offset
                     results = evaluator.evaluate(
-                        ConstantPhases(phases), [body] * len(todo), steps, [s for _, s in todo]
+                        ConstantPhases(phases), [body] * len(todo), seeds=[s for _, s in todo]
                     )
                     for (gait, seed), result in zip(todo, results, strict=True):
                         rollouts[(cpg_name, setting, body_name, gait, seed)] = result.distance
             if raw is not None:
-                write_raw(raw, rollouts, steps, servo)
+                write_raw(raw, rollouts, conditions)
             done = min(first + batch, len(seeds))
             print(f"{cpg_name}: {done} seeds, {time.perf_counter() - start:.0f} s", flush=True)
 
@@ -314,6 +329,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=100, help="RL steps per rollout")
     parser.add_argument("--cpg", nargs="+", default=list(CPGS), choices=list(CPGS))
     parser.add_argument("--servo", default="hobby", help="robot.servo: hobby or ideal")
+    parser.add_argument("--foot", default="flat", help="robot.foot: flat or round")
     parser.add_argument(
         "--settings",
         nargs="+",
@@ -331,19 +347,20 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
     args = parser.parse_args()
     settings = [parse(s) for s in args.settings]
+    conditions = Conditions(args.steps, args.servo, args.foot)
     steps_listed = [s[:3] for s in settings]
     if len(set(steps_listed)) < len(steps_listed):
         parser.error(f"--settings {' '.join(args.settings)}: one ERP per S, I and + only")
     if args.table_from is not None:
-        rollouts = read_raw(args.table_from, args.steps, args.servo)
+        rollouts = read_raw(args.table_from, conditions)
         cpgs = sorted({key[0] for key in rollouts}, key=list(CPGS).index)
     else:
         existing = [args.raw] if args.raw is not None and args.raw.exists() else []
-        rollouts, cpgs = read_raw(existing, args.steps, args.servo), args.cpg
+        rollouts, cpgs = read_raw(existing, conditions), args.cpg
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     for cpg in cpgs:  # the table so far after each CPG, so a stopped run keeps its part
         if args.table_from is None:
-            simulate(args.steps, cpg, args.servo, settings, seeds, rollouts, args.raw, args.batch)
+            simulate(conditions, cpg, settings, seeds, rollouts, args.raw, args.batch)
         text = table(distances(rollouts, settings), settings)
         print(text, flush=True)
         if args.out is not None:

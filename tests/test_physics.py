@@ -39,9 +39,11 @@ def _hang(env: QuadrupedEnv) -> None:
     )
 
 
-@pytest.mark.parametrize("mu", [0.3, 0.5, 0.8])
-def test_friction_is_the_configured_coefficient(mu: float):
-    env = QuadrupedEnv(sim=SimParams(lateral_friction=mu))
+@pytest.mark.parametrize(
+    ("mu", "foot"), [(0.3, "flat"), (0.5, "flat"), (0.8, "flat"), (0.5, "round")]
+)
+def test_friction_is_the_configured_coefficient(mu: float, foot: str):
+    env = QuadrupedEnv(sim=SimParams(lateral_friction=mu), robot=RobotSpec(foot=foot))
     env.reset(seed=0)
     c, body = env.client, env.robot_id
     pb.resetBaseVelocity(body, (0.6, 0, 0), (0, 0, 0), physicsClientId=c)
@@ -60,6 +62,25 @@ def test_friction_is_the_configured_coefficient(mu: float):
     np.testing.assert_allclose(ratios, mu, rtol=0.05)
     deceleration = -np.diff(speeds) / env.sim.dt
     np.testing.assert_allclose(deceleration, mu * G, rtol=0.05)
+
+
+def _standing_height(foot: str) -> float:
+    env = QuadrupedEnv(robot=RobotSpec(foot=foot))
+    env.reset(seed=0)
+    for _ in range(120):
+        env.advance([0.0] * 4)
+    (_, _, z), _ = pb.getBasePositionAndOrientation(env.robot_id, physicsClientId=env.client)
+    env.close()
+    return z
+
+
+def test_feet_stand_at_the_leg_length_plus_the_meshes_collision_margin():
+    """Legs hanging straight down, both feet end 50 mm below the joints, so the body's centre
+    settles 17.5 mm (half the body) + 50 mm above the floor. PyBullet loads the flat foot's
+    cylinder as a convex mesh, which carries its 1 mm collision margin outside the shape; the
+    round foot's sphere keeps its margin inside its radius."""
+    assert _standing_height("round") == pytest.approx(0.0675, abs=2e-4)
+    assert _standing_height("flat") == pytest.approx(0.0675 + 0.001, abs=2e-4)
 
 
 def _step_response(robot: RobotSpec, command_step: int, steps: int, amplitude: float):

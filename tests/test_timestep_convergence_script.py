@@ -8,6 +8,7 @@ against an unbroken one on real (short) rollouts.
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +23,10 @@ COARSE, FINE = (5, 50, False, 0.2), (10, 50, False, 0.2)
 def study():
     spec = importlib.util.spec_from_file_location("timestep_convergence_script", SCRIPT)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclass looks its module up there
     spec.loader.exec_module(module)
-    return module
+    yield module
+    del sys.modules[spec.name]
 
 
 def test_the_difference_is_the_paired_t_interval_in_percent_of_the_reference(study) -> None:
@@ -49,28 +52,31 @@ def test_cells_compare_settings_on_the_seeds_both_have(study) -> None:
 def test_a_resumed_run_redoes_only_the_missing_rollouts_and_equals_an_unbroken_one(
     study, tmp_path
 ) -> None:
-    raw = tmp_path / "rollouts.csv"
+    raw, short = tmp_path / "rollouts.csv", study.Conditions(steps=2)
     unbroken: dict = {}
-    study.simulate(2, "paper", "hobby", [COARSE], [0, 1], unbroken, raw, batch=1)
+    study.simulate(short, "paper", [COARSE], [0, 1], unbroken, raw, batch=1)
     assert len(unbroken) == 3 * 3 * 2  # bodies x gaits x seeds
-    assert study.read_raw([raw], 2, "hobby") == unbroken  # every digit kept
+    assert study.read_raw([raw], short) == unbroken  # every digit kept
 
-    resumed = study.read_raw([raw], 2, "hobby")
+    resumed = study.read_raw([raw], short)
     del resumed[("paper", COARSE, "hind legs longer", "pace", 1)]
     kept = ("paper", COARSE, "nominal", "trot", 0)
     resumed[kept] = 99.0  # a rollout the resumed run must not redo
-    study.simulate(2, "paper", "hobby", [COARSE], [0, 1], resumed, raw, batch=1)
+    study.simulate(short, "paper", [COARSE], [0, 1], resumed, raw, batch=1)
     assert resumed.pop(kept) == 99.0
     assert resumed == {key: d for key, d in unbroken.items() if key != kept}
 
 
-def test_a_rollout_file_of_other_steps_or_servo_is_refused(study, tmp_path) -> None:
-    raw = tmp_path / "rollouts.csv"
-    study.write_raw(raw, {("paper", COARSE, "nominal", "walk", 0): 0.5}, 100, "hobby")
-    with pytest.raises(SystemExit, match=r"100-step rollouts with servo hobby.*50 steps"):
-        study.read_raw([raw], 50, "hobby")
-    with pytest.raises(SystemExit, match="this run is of 100 steps with servo ideal"):
-        study.read_raw([raw], 100, "ideal")
+def test_a_rollout_file_of_other_steps_servo_or_foot_is_refused(study, tmp_path) -> None:
+    raw, conditions = tmp_path / "rollouts.csv", study.Conditions
+    study.write_raw(raw, {("paper", COARSE, "nominal", "walk", 0): 0.5}, conditions())
+    held = "holds 100-step rollouts, servo hobby, foot flat; this run is of"
+    with pytest.raises(SystemExit, match=f"{held} 50-step rollouts, servo hobby, foot flat"):
+        study.read_raw([raw], conditions(steps=50))
+    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts, servo ideal, foot flat"):
+        study.read_raw([raw], conditions(servo="ideal"))
+    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts, servo hobby, foot round"):
+        study.read_raw([raw], conditions(foot="round"))
 
 
 def test_a_setting_names_its_physics_step_iterations_erp_and_perturbation(study) -> None:

@@ -8,6 +8,7 @@ import pybullet as pb
 import pytest
 
 from cpgquad import Morphology, RobotSpec
+from cpgquad.errors import ConfigError
 from cpgquad.urdf import urdf_file_name, write_urdf
 
 MORPHOLOGIES = [
@@ -133,6 +134,37 @@ def test_pybullet_loads_the_equations(tmp_path):
         assert front_legs[0] != pytest.approx(front_legs[1])
     finally:
         pb.disconnect(client)
+
+
+def test_a_round_foot_is_a_sphere_ending_where_the_flat_end_does(tmp_path):
+    morphology = MORPHOLOGIES[1]
+    client = pb.connect(pb.DIRECT)
+    try:
+        flat, round_ = (
+            pb.loadURDF(
+                str(write_urdf(morphology, RobotSpec(foot=foot), tmp_path)),
+                flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=client,
+            )
+            for foot in ("flat", "round")
+        )
+        want = expected(morphology, RobotSpec())
+        for index, leg in enumerate(LEGS):
+            info = pb.getDynamicsInfo(round_, index, physicsClientId=client)
+            np.testing.assert_allclose((info[0], *info[2]), want[leg]["inertial"], rtol=1e-9)
+            assert len(pb.getCollisionShapeData(flat, index, physicsClientId=client)) == 1
+            shaft, foot = pb.getCollisionShapeData(round_, index, physicsClientId=client)
+            length, radius = want[leg]["length"], want[leg]["radius"]
+            # PyBullet loads a URDF cylinder as a convex mesh of its polygon; a sphere stays one
+            assert (shaft[2], foot[2]) == (pb.GEOM_MESH, pb.GEOM_SPHERE)
+            assert foot[3][0] == pytest.approx(radius, rel=1e-9)
+            # PyBullet gives the shape's place relative to the leg's centre of mass, which
+            # is origin_z below the joint; the sphere's lowest point is the flat end's
+            assert foot[5][2] + want[leg]["origin_z"] - radius == pytest.approx(-length, abs=1e-12)
+    finally:
+        pb.disconnect(client)
+    with pytest.raises(ConfigError, match="foot = 'pointy'; allowed: flat, round"):
+        RobotSpec(foot="pointy")
 
 
 def test_file_name_depends_on_morphology_and_spec(tmp_path):
