@@ -6,10 +6,10 @@ defaults:
 dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini-step (eq 23),
                           # N = 1/(f dt) = 24 per RL step at the paper's 10 Hz, as in the paper
 substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1/1200 s, and a
-                          # 20 ms servo frame is exactly 24 of them). 1/240 s is off by 11-84 %;
-                          # 1/1200 s is within 5-27 % of 1/2400 s, where a 1e-6 rad change of
-                          # the phases alone moves the distances up to 10 %
-                          # (studies/timestep_convergence.md)
+                          # 20 ms servo frame is exactly 24 of them). 1/240 s is off by 11-84 %.
+                          # On means over seeds, 1/1200 s has trot within 5 % of 1/2400 s, walk
+                          # 10-27 % off; pace moves 5-16 % at each halving down to 1/4800 s, so
+                          # finer steps do not settle it (studies/timestep_convergence.md)
 solver_iterations: 50     # PyBullet's default; 100 changed 7 of 9 rollouts by < 5 % (same study)
 gravity: -9.81
 # Contacts. Bullet combines two bodies' friction (and restitution) by multiplying them, so the
@@ -25,9 +25,10 @@ contact_erp: 0.2          # Bullet's default: 20 % of a penetration removed per 
 global_cfm: 0.0           # rigid contacts and joints (no softness), Bullet's default
 linear_damping: 0.0       # PyBullet damps every body by 0.04 by default, a made-up air drag:
 angular_damping: 0.0      # at 4 cm/s air drag on this robot is negligible, so none
-# Not keys, fixed: the foot is the leg's own collision cylinder (radius robot.leg_radius), so it
-# touches the floor with the rim of its flat printed end (urdf/quadruped.urdf); every shape has
-# PyBullet's collision margin of 1 mm (its URDF loader's; PyBullet cannot change it on a link).
+# The foot's shape is robot.foot (conf/robot). Not a key, fixed: every shape has PyBullet's
+# collision margin of 1 mm (its URDF loader's; PyBullet cannot change it on a link). The loader
+# turns a URDF cylinder into a convex mesh of its polygon, which carries the margin outside
+# (a flat-footed robot stands 1 mm taller); a sphere keeps it inside its radius.
 position_gain: 0.3        # robot.servo=ideal only: PyBullet position-motor gain, target speed
                           # 0.3/dt = 72 rad/s per rad of error (a 14 ms time constant; our choice)
 velocity_gain: 1.0        # robot.servo=ideal only: PyBullet's default
