@@ -13,8 +13,9 @@ leg_radius: 0.005    # m
 leg_density: 1240.0  # kg/m^3; PLA, printed solid
 edge_offset: 0.010   # m; servo axis 10 mm in from the body's edges (the servo's half width)
 foot: flat           # what touches the floor: flat, the rim of the printed leg's flat end (as
-                     # printed); round, a hemispherical cap of the leg's radius, a smoother
-                     # contact (studies/timestep_convergence.md compares the two)
+                     # printed); round, a hemispherical cap of the leg's radius, for robots
+                     # with rounded feet. Its means settle worse as the physics step shrinks
+                     # (studies/timestep_convergence.md section 4b)
 # The servo model (cpgquad/envs/servo.py). hobby: the MG90S as the exported firmware drives it
 # (one pulse per frame, lag, deadband, torque falling with speed); ideal: the paper's simulator
 # (a PyBullet position motor updated every physics step, same stall torque and speed cap).
