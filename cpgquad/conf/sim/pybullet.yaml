@@ -8,7 +8,7 @@ dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini
 substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1/1200 s, and a
                           # 20 ms servo frame is exactly 24 of them). 1/240 s is off by 11-84 %.
                           # On means over seeds, 1/1200 s has trot within 5 % of 1/2400 s, walk
-                          # 10-27 % off; pace moves 5-16 % at each halving down to 1/4800 s, so
+                          # 10-27 % off; pace jumps up to 16 % from 1/2400 to 1/4800 s, so
                           # finer steps do not settle it (studies/timestep_convergence.md)
 solver_iterations: 50     # PyBullet's default; 100 changed 7 of 9 rollouts by < 5 % (same study)
 gravity: -9.81
