@@ -231,12 +231,11 @@ class RobotSpec:
     joint_upper: float = math.pi / 2
 
     def __post_init__(self) -> None:
-        if self.servo not in SERVO_MODELS:
-            raise ConfigError(
-                f"RobotSpec: servo = {self.servo!r}; allowed: {', '.join(SERVO_MODELS)}"
-            )
-        if self.foot not in FOOT_SHAPES:
-            raise ConfigError(f"RobotSpec: foot = {self.foot!r}; allowed: {', '.join(FOOT_SHAPES)}")
+        for key, allowed in (("servo", SERVO_MODELS), ("foot", FOOT_SHAPES)):
+            if getattr(self, key) not in allowed:
+                raise ConfigError(
+                    f"RobotSpec: {key} = {getattr(self, key)!r}; allowed: {', '.join(allowed)}"
+                )
         require_whole("RobotSpec: servo_frame_period_us", self.servo_frame_period_us)
         for f in fields(self):
             if f.name in ("foot", "servo", "servo_frame_period_us"):

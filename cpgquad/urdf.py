@@ -207,13 +207,13 @@ def render_urdf(morphology: Morphology, spec: RobotSpec | None = None) -> str:
         leg = links[f"{name}_leg"]
         length, radius = geometry.leg_length[name], geometry.leg_radius[name]
         _set_inertial(leg, geometry.leg[name], geometry.leg_origin_z[name])
-        for part in ("visual", "collision"):
+        if spec.foot == "round":
+            leg["collision"] = _round_foot_collision(length, radius)
+        for part in ("visual", "collision") if spec.foot == "flat" else ("visual",):
             leg[part]["origin"]["@xyz"] = f"0 0 {_fmt(geometry.leg_origin_z[name])}"
             cylinder = leg[part]["geometry"]["cylinder"]
             cylinder["@length"] = _fmt(length)
             cylinder["@radius"] = _fmt(radius)
-        if spec.foot == "round":
-            leg["collision"] = _round_foot_collision(length, radius)
         joint = joints[f"{name}_joint"]
         joint["origin"]["@xyz"] = " ".join(_fmt(v) for v in geometry.joint_xyz[name])
         limit = joint["limit"]

@@ -240,8 +240,13 @@ def reference(setting: Setting, settings: list[Setting]) -> Setting | None:
     return finer[0] if finer else None
 
 
+def tolerance(fine: float) -> float:
+    """How far (m) a mean may lie from its reference's mean ``fine``: 5 %, at least 1 cm."""
+    return max(TOLERANCE * abs(fine), FLOOR)
+
+
 def converged(coarse: float, fine: float) -> bool:
-    return abs(coarse - fine) <= max(TOLERANCE * abs(fine), FLOOR)
+    return abs(coarse - fine) <= tolerance(fine)
 
 
 def cell(values: np.ndarray) -> str:
@@ -253,9 +258,8 @@ def cell(values: np.ndarray) -> str:
 def interval(coarse: np.ndarray, fine: np.ndarray) -> tuple[float, float, float]:
     """The mean of the paired per-seed differences ``coarse - fine`` in m, and its 95 %
     confidence interval (Student's t)."""
-    diffs = coarse - fine
-    half = stats.t.ppf(0.975, len(diffs) - 1) * diffs.std(ddof=1) / np.sqrt(len(diffs))
-    return diffs.mean(), diffs.mean() - half, diffs.mean() + half
+    low, high = stats.ttest_rel(coarse, fine).confidence_interval(0.95)
+    return (coarse - fine).mean(), low, high
 
 
 def difference(coarse: np.ndarray, fine: np.ndarray) -> str:
@@ -276,17 +280,15 @@ def table(results: dict, settings: list[Setting]) -> str:
         "| --- | --- | --- |" + " ---: |" * len(settings),
     ]
     for (cpg, body, gait), row in results.items():
+        ok = {s: converged(row[s].mean(), row[r].mean()) for s, r in compared.items()}
         for setting, ref in compared.items():
-            within[setting] += converged(row[setting].mean(), row[ref].mean())
+            within[setting] += ok[setting]
             if seeds > 1:
-                tolerance = max(TOLERANCE * abs(row[ref].mean()), FLOOR)
+                allowed = tolerance(row[ref].mean())
                 _, low, high = interval(row[setting], row[ref])
-                shown_within[setting] += -tolerance <= low and high <= tolerance
-                shown_beyond[setting] += low > tolerance or high < -tolerance
-        cells = [
-            cell(row[s]) + ("" if r is None or converged(row[s].mean(), row[r].mean()) else " *")
-            for s, r in refs.items()
-        ]
+                shown_within[setting] += -allowed <= low and high <= allowed
+                shown_beyond[setting] += low > allowed or high < -allowed
+        cells = [cell(row[s]) + ("" if ok.get(s, True) else " *") for s in settings]
         lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
     count = f"{seeds}" if len(counts) == 1 else f"{seeds}-{max(counts)}"
     what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {count} rollout seeds"
