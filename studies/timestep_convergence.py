@@ -35,6 +35,7 @@ import argparse
 import contextlib
 import csv
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -269,14 +270,15 @@ def difference(coarse: np.ndarray, fine: np.ndarray) -> str:
     return f"{mean:+.1f} % [{low:+.1f}, {high:+.1f}]"
 
 
-def table(results: dict, settings: list[Setting]) -> str:
+def table(results: dict, settings: list[Setting], label: Callable[[Setting], str] = name) -> str:
+    """The tables of :func:`distances`' ``results``, each setting headed by ``label``."""
     refs = {s: reference(s, settings) for s in settings}
     compared = {s: ref for s, ref in refs.items() if ref is not None}
     counts = {len(next(iter(row.values()))) for row in results.values()}
     seeds = min(counts)
     within, shown_within, shown_beyond = ({s: 0 for s in compared} for _ in range(3))
     lines = [
-        "| CPG | body | gait | " + " | ".join(name(s) for s in settings) + " |",
+        "| CPG | body | gait | " + " | ".join(label(s) for s in settings) + " |",
         "| --- | --- | --- |" + " ---: |" * len(settings),
     ]
     for (cpg, body, gait), row in results.items():
@@ -303,13 +305,13 @@ def table(results: dict, settings: list[Setting]) -> str:
     for setting, ref in compared.items():
         extra = f" {shown_within[setting]} | {shown_beyond[setting]} |" if seeds > 1 else ""
         lines.append(
-            f"| {name(setting)} | {name(ref)} | {within[setting]} / {len(results)} |{extra}"
+            f"| {label(setting)} | {label(ref)} | {within[setting]} / {len(results)} |{extra}"
         )
     if seeds > 1:
         lines += [
             "",
             "| CPG | body | gait | "
-            + " | ".join(f"{name(s)} - {name(r)}" for s, r in compared.items())
+            + " | ".join(f"{label(s)} - {label(r)}" for s, r in compared.items())
             + " |",
             "| --- | --- | --- |" + " ---: |" * len(compared),
         ]
