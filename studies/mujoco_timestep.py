@@ -105,7 +105,8 @@ class MujocoRollout:
         self.cpg = CPG.from_params(cpg)
         self.servos = ServoBank(robot, sim.dt, sim.physics_dt, sim.position_gain, sim.velocity_gain)
 
-    def _load(self, morphology: Morphology) -> None:
+    def load(self, morphology: Morphology) -> None:
+        """A new MuJoCo model and state of ``morphology``, standing at the spawn height."""
         self.model = mujoco_model(morphology, self.robot, self.sim, self.contact_time)
         self.data = mujoco.MjData(self.model)
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
@@ -149,7 +150,7 @@ class MujocoRollout:
             free &= within
         return torques
 
-    def _mini_step(self, targets: list[float]) -> bool:
+    def mini_step(self, targets: list[float]) -> bool:
         """``sim.substeps`` physics steps towards ``targets``; True if the robot has fallen."""
         model, data, sim = self.model, self.data, self.sim
         for _ in range(sim.substeps):
@@ -163,20 +164,25 @@ class MujocoRollout:
             abs(roll) > sim.max_tilt or abs(pitch) > sim.max_tilt or data.qpos[2] < sim.min_height
         )
 
-    def distance(self, morphology: Morphology, phases: np.ndarray, seed: int, steps: int) -> float:
-        """Forward distance (m) after ``steps`` CPG cycles of ``phases`` or at the fall, from
-        ``reset(seed=seed)`` (the same CPG start phases as the PyBullet env's)."""
-        self._load(morphology)
+    def reset(self, morphology: Morphology, seed: int) -> None:
+        """``QuadrupedEnv.reset(seed=seed)`` in MuJoCo: the robot loaded, its servos powered
+        on, the CPG started as ``CPGActionWrapper`` starts it, the robot settled on its legs."""
+        self.load(morphology)
         self.servos.reset()
         env_random, _ = seeding.np_random(seed)
         self.cpg.reset(seed=int(env_random.integers(2**31)))
         for _ in range(self.sim.settle_steps):
-            self._mini_step([0.0] * 4)
+            self.mini_step([0.0] * 4)
+
+    def distance(self, morphology: Morphology, phases: np.ndarray, seed: int, steps: int) -> float:
+        """Forward distance (m) after ``steps`` CPG cycles of ``phases`` or at the fall, from
+        ``reset(seed=seed)`` (the same CPG start phases as the PyBullet env's)."""
+        self.reset(morphology, seed)
         start = self.data.qpos[0]
         low, high = self.robot.joint_lower, self.robot.joint_upper
         for _ in range(steps):
             for targets in np.clip(self.cpg.cycle(phases), low, high).tolist():
-                if self._mini_step(targets):
+                if self.mini_step(targets):
                     return float(self.data.qpos[0] - start)
         return float(self.data.qpos[0] - start)
 
