@@ -1,7 +1,8 @@
 """The time-step study on a second engine: the same robot, CPG and servos in MuJoCo.
 
     python studies/mujoco_timestep.py [--substeps 5 10 20] [--seeds 20] [--first-seed 0]
-        [--contact-time 0.002] [--raw rollouts.csv] [--out table.md]
+        [--contact-time 0.002] [--bodies nominal ...] [--raw rollouts.csv] [--out table.md]
+    python studies/mujoco_timestep.py --substeps 20 --contact-time 0.0005 0.001 0.002 0.005 ...
     python studies/mujoco_timestep.py --table-from a.csv b.csv [--substeps ...] [--out t.md]
 
 ``studies/timestep_convergence.py`` finds PyBullet's mean 100-step distances still moving by
@@ -199,30 +200,34 @@ def label(setting: study.Setting) -> str:
 
 def simulate(
     conditions: study.Conditions,
-    substeps: list[int],
+    settings: list[study.Setting],
     seeds: list[int],
-    contact_time: float,
     rollouts: dict[tuple, float],
     raw: Path | None,
+    bodies: list[str] | None = None,
 ) -> None:
-    """Add every missing (substeps, body, gait, seed) rollout of the paper CPG to
-    ``rollouts``; saved to ``raw`` after each seed."""
+    """Add every missing (setting, body, gait, seed) rollout of the paper CPG to ``rollouts``
+    (settings from :func:`setting`, ``bodies`` of ``BODIES``, default all); saved to ``raw``
+    after each seed."""
     robot = RobotSpec(servo=conditions.servo, foot=conditions.foot)
     runners = {}
-    for s in substeps:
-        sim = SimParams(substeps=s)
+    for key in settings:
+        substeps, _, _, contact_time = key
+        sim = SimParams(substeps=substeps)
         cpg = CPGParams(f=study.CPGS["paper"], dt=sim.dt)
-        runners[s] = MujocoRollout(robot, sim, cpg, contact_time)
+        runners[key] = MujocoRollout(robot, sim, cpg, contact_time)
     start = time.perf_counter()
     for seed in seeds:
-        for s, runner in runners.items():
-            key = setting(s, contact_time)
-            for body_name, body in study.BODIES.items():
+        for key, runner in runners.items():
+            for body_name in bodies or list(study.BODIES):
                 for gait, phases in CLASSICAL_GAITS.items():
                     index = ("paper", key, body_name, gait, seed)
                     if index not in rollouts:
                         rollouts[index] = runner.distance(
-                            body, np.asarray(phases, dtype=float), seed, conditions.steps
+                            study.BODIES[body_name],
+                            np.asarray(phases, dtype=float),
+                            seed,
+                            conditions.steps,
                         )
         if raw is not None:
             study.write_raw(raw, rollouts, conditions)
@@ -235,7 +240,14 @@ def main() -> None:
     parser.add_argument("--substeps", type=int, nargs="+", default=[5, 10, 20])
     parser.add_argument("--seeds", type=int, default=20, help="rollout seeds per cell")
     parser.add_argument("--first-seed", type=int, default=0, help="the first rollout seed")
-    parser.add_argument("--contact-time", type=float, default=CONTACT_TIME, help="s")
+    parser.add_argument(
+        "--contact-time",
+        type=float,
+        nargs="+",
+        default=[CONTACT_TIME],
+        help="s; several with one --substeps: the distances side by side",
+    )
+    parser.add_argument("--bodies", nargs="+", default=None, choices=list(study.BODIES))
     parser.add_argument("--raw", type=Path, default=None, help="keep every rollout here (CSV)")
     parser.add_argument("--table-from", type=Path, nargs="+", default=None)
     parser.add_argument("--out", type=Path, default=None, help="write the table here too")
@@ -243,13 +255,24 @@ def main() -> None:
     for s in args.substeps:
         if s < 1:
             parser.error(f"--substeps {s}: physics steps per mini-step must be >= 1")
-    if args.contact_time < 2 * SimParams().dt / min(args.substeps):
+    shortest = 2 * SimParams().dt / min(args.substeps)
+    for contact_time in args.contact_time:
+        if contact_time < shortest:
+            parser.error(
+                f"--contact-time {contact_time} s is below two physics steps of the coarsest "
+                f"setting ({shortest:.5f} s); MuJoCo would stiffen it"
+            )
+    if len(args.contact_time) > 1 and len(args.substeps) > 1:
         parser.error(
-            f"--contact-time {args.contact_time} s is below two physics steps of the coarsest "
-            f"setting ({2 * SimParams().dt / min(args.substeps):.5f} s); MuJoCo would stiffen it"
+            f"--contact-time {args.contact_time} with --substeps {args.substeps}: compare "
+            "physics steps at one contact time, or contact times at one physics step"
         )
     conditions = study.Conditions(steps=args.steps)
-    settings = [setting(s, args.contact_time) for s in sorted(args.substeps)]
+    settings = [
+        setting(s, contact_time)
+        for contact_time in sorted(args.contact_time)
+        for s in sorted(args.substeps)
+    ]
     rollouts: dict[tuple, float] = {}
     if args.table_from:
         rollouts = study.read_raw(args.table_from, conditions)
@@ -257,7 +280,7 @@ def main() -> None:
         if args.raw is not None and args.raw.exists():
             rollouts = study.read_raw([args.raw], conditions)
         seeds = list(range(args.first_seed, args.first_seed + args.seeds))
-        simulate(conditions, sorted(args.substeps), seeds, args.contact_time, rollouts, args.raw)
+        simulate(conditions, settings, seeds, rollouts, args.raw, args.bodies)
     text = "MuJoCo " + mujoco.__version__ + ", " + str(conditions) + "\n\n"
     text += study.table(study.distances(rollouts, settings), settings, label)
     print(text)

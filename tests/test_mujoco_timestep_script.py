@@ -114,12 +114,13 @@ def test_a_resumed_run_redoes_only_the_missing_rollouts(script, tmp_path) -> Non
     conditions = study.Conditions(steps=1)
     raw = tmp_path / "rollouts.csv"
     whole: dict = {}
-    script.simulate(conditions, [5], [0, 1], script.CONTACT_TIME, whole, raw)
-    assert len(whole) == 2 * 9 and study.read_raw([raw], conditions) == whole
+    settings = [script.setting(5, script.CONTACT_TIME)]
+    script.simulate(conditions, settings, [0, 1], whole, raw, bodies=["nominal"])
+    assert len(whole) == 2 * 3 and study.read_raw([raw], conditions) == whole  # 2 seeds x 3 gaits
     resumed = study.read_raw([raw], conditions)
     dropped = ("paper", script.setting(5, script.CONTACT_TIME), "nominal", "pace", 1)
     del resumed[dropped]
-    script.simulate(conditions, [5], [0, 1], script.CONTACT_TIME, resumed, None)
+    script.simulate(conditions, settings, [0, 1], resumed, None, bodies=["nominal"])
     assert resumed == whole
 
 
@@ -133,3 +134,11 @@ def test_a_contact_time_shorter_than_two_physics_steps_is_refused(
         script.main()
     message = capsys.readouterr().err
     assert "--contact-time 0.001" in message and "0.00167" in message
+
+
+def test_contact_times_and_physics_steps_are_not_both_swept(script, monkeypatch, capsys) -> None:
+    argv = ["mujoco_timestep.py", "--contact-time", "0.002", "0.005", "--substeps", "10", "20"]
+    monkeypatch.setattr(sys, "argv", argv)
+    with pytest.raises(SystemExit):
+        script.main()
+    assert "--contact-time [0.002, 0.005] with --substeps [10, 20]" in capsys.readouterr().err
