@@ -10,7 +10,8 @@ substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1
                           # On means over seeds, 1/1200 s has trot within 5 % of 1/2400 s, walk
                           # 10-27 % off; pace jumps up to 16 % from 1/2400 to 1/4800 s, so
                           # finer steps do not settle it (studies/timestep_convergence.md)
-solver_iterations: 50     # PyBullet's default; 100 changed 7 of 9 rollouts by < 5 % (same study)
+solver_iterations: 50     # PyBullet's default; 100 moves no mean distance by 5 % at 1/2400 or
+                          # 1/4800 s (40 seeds, same study), so the solver is converged in it
 gravity: -9.81
 # Contacts. Bullet combines two bodies' friction (and restitution) by multiplying them, so the
 # floor gets 1.0 and the robot the values below: these ARE the effective foot-floor numbers.
