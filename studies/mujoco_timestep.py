@@ -28,9 +28,10 @@ the air a leg's step response is PyBullet's to 1e-6 rad. PyBullet's contacts are
 least two physics steps) and critical damping. The time constant stays fixed as the step
 shrinks, so a converged MuJoCo is a converged model, not a converged solver for a changing one.
 
-The rollouts go to ``--raw`` in ``timestep_convergence``'s CSV format (the iterations column
-holds MuJoCo's solver iterations, the contact_erp column the contact time constant), resumable
-and mergeable (``--first-seed``, ``--table-from``) in the same way.
+The rollouts go to ``--raw`` in ``timestep_convergence``'s CSV format with engine ``mujoco``
+(so neither script takes the other's files; the iterations column holds MuJoCo's solver
+iterations, the contact_erp column the contact time constant), resumable and mergeable
+(``--first-seed``, ``--table-from``) in the same way.
 """
 
 from __future__ import annotations
@@ -53,6 +54,8 @@ from cpgquad.gaits import CLASSICAL_GAITS
 from cpgquad.morphology import Morphology, RobotSpec
 from cpgquad.urdf import render_urdf
 
+ENGINE = "mujoco"
+"""The engine column of this script's rollout files (``timestep_convergence.Conditions``)."""
 SOLVER_ITERATIONS = 100
 """MuJoCo's default; its Newton solver stops earlier once converged (tolerance 1e-8)."""
 CONTACT_TIME = 0.002
@@ -267,7 +270,7 @@ def main() -> None:
             f"--contact-time {args.contact_time} with --substeps {args.substeps}: compare "
             "physics steps at one contact time, or contact times at one physics step"
         )
-    conditions = study.Conditions(steps=args.steps)
+    conditions = study.Conditions(steps=args.steps, engine=ENGINE)
     settings = [
         setting(s, contact_time)
         for contact_time in sorted(args.contact_time)
@@ -281,7 +284,7 @@ def main() -> None:
             rollouts = study.read_raw([args.raw], conditions)
         seeds = list(range(args.first_seed, args.first_seed + args.seeds))
         simulate(conditions, settings, seeds, rollouts, args.raw, args.bodies)
-    text = "MuJoCo " + mujoco.__version__ + ", " + str(conditions) + "\n\n"
+    text = f"{conditions} (MuJoCo {mujoco.__version__})\n\n"
     text += study.table(study.distances(rollouts, settings), settings, label)
     print(text)
     if args.out is not None:

@@ -62,6 +62,7 @@ DEFAULT_ERP = SimParams().contact_erp
 Setting = tuple[int, int, bool, float]
 """(substeps S, solver iterations I, phases perturbed, contact ERP)."""
 RAW_COLUMNS = (
+    "engine",
     "steps",
     "servo",
     "foot",
@@ -95,14 +96,16 @@ def name(setting: Setting) -> str:
 
 @dataclass(frozen=True)
 class Conditions:
-    """What every rollout of a run shares: RL steps, ``robot.servo`` and ``robot.foot``."""
+    """What every rollout of a run shares: RL steps, ``robot.servo``, ``robot.foot`` and the
+    physics engine (``studies/mujoco_timestep.py`` writes ``mujoco``)."""
 
     steps: int = 100
     servo: str = "hobby"
     foot: str = "flat"
+    engine: str = "pybullet"
 
     def __str__(self) -> str:
-        return f"{self.steps}-step rollouts, servo {self.servo}, foot {self.foot}"
+        return f"{self.steps}-step rollouts on {self.engine}, servo {self.servo}, foot {self.foot}"
 
 
 def read_raw(paths: list[Path], conditions: Conditions) -> dict[tuple, float]:
@@ -112,11 +115,13 @@ def read_raw(paths: list[Path], conditions: Conditions) -> dict[tuple, float]:
     for path in paths:
         with path.open(newline="") as handle:
             for row in csv.DictReader(handle):
-                held = Conditions(int(row["steps"]), row["servo"], row["foot"])
+                # files written before the engine column are PyBullet's
+                engine = row.get("engine") or "pybullet"
+                held = Conditions(int(row["steps"]), row["servo"], row["foot"], engine)
                 if held != conditions:
                     raise SystemExit(
                         f"{path} holds {held}; this run is of {conditions} "
-                        "(--steps, --servo, --foot)"
+                        "(--steps, --servo, --foot, the script)"
                     )
                 setting = (
                     int(row["substeps"]),
@@ -134,6 +139,7 @@ def write_raw(path: Path, rollouts: dict[tuple, float], conditions: Conditions) 
     distance is written in full, so the tables of a resumed run are those of an unbroken one."""
     rows = [
         {
+            "engine": conditions.engine,
             "steps": conditions.steps,
             "servo": conditions.servo,
             "foot": conditions.foot,

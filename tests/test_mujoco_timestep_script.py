@@ -111,7 +111,7 @@ def test_a_seed_starts_the_cpg_where_the_pybullet_env_starts_it(script) -> None:
 
 def test_a_resumed_run_redoes_only_the_missing_rollouts(script, tmp_path) -> None:
     study = sys.modules["timestep_convergence"]
-    conditions = study.Conditions(steps=1)
+    conditions = study.Conditions(steps=1, engine=script.ENGINE)
     raw = tmp_path / "rollouts.csv"
     whole: dict = {}
     settings = [script.setting(5, script.CONTACT_TIME)]

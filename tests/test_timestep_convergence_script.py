@@ -67,16 +67,30 @@ def test_a_resumed_run_redoes_only_the_missing_rollouts_and_equals_an_unbroken_o
     assert resumed == {key: d for key, d in unbroken.items() if key != kept}
 
 
-def test_a_rollout_file_of_other_steps_servo_or_foot_is_refused(study, tmp_path) -> None:
+def test_a_rollout_file_of_other_steps_servo_foot_or_engine_is_refused(study, tmp_path) -> None:
     raw, conditions = tmp_path / "rollouts.csv", study.Conditions
     study.write_raw(raw, {("paper", COARSE, "nominal", "walk", 0): 0.5}, conditions())
-    held = "holds 100-step rollouts, servo hobby, foot flat; this run is of"
-    with pytest.raises(SystemExit, match=f"{held} 50-step rollouts, servo hobby, foot flat"):
+    held = "holds 100-step rollouts on pybullet, servo hobby, foot flat; this run is of"
+    with pytest.raises(SystemExit, match=f"{held} 50-step rollouts on pybullet, servo hobby"):
         study.read_raw([raw], conditions(steps=50))
-    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts, servo ideal, foot flat"):
+    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts on pybullet, servo ideal"):
         study.read_raw([raw], conditions(servo="ideal"))
-    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts, servo hobby, foot round"):
+    with pytest.raises(SystemExit, match=f"{held} .*, foot round"):
         study.read_raw([raw], conditions(foot="round"))
+    with pytest.raises(SystemExit, match=f"{held} 100-step rollouts on mujoco, servo hobby"):
+        study.read_raw([raw], conditions(engine="mujoco"))
+
+
+def test_a_rollout_file_without_the_engine_column_is_pybullets(study, tmp_path) -> None:
+    old = tmp_path / "old.csv"  # the header the study wrote before it had an engine column
+    old.write_text(
+        "steps,servo,foot,cpg,substeps,iterations,perturbed,contact_erp,body,gait,seed,distance\n"
+        "100,hobby,flat,paper,5,50,0,0.2,nominal,walk,0,0.5\n"
+    )
+    expected = {("paper", COARSE, "nominal", "walk", 0): 0.5}
+    assert study.read_raw([old], study.Conditions()) == expected
+    with pytest.raises(SystemExit, match=r"on pybullet.*this run is of .* on mujoco"):
+        study.read_raw([old], study.Conditions(engine="mujoco"))
 
 
 def test_a_setting_names_its_physics_step_iterations_erp_and_perturbation(study) -> None:
