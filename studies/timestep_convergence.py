@@ -300,9 +300,10 @@ def table(results: dict, settings: list[Setting], label: Callable[[Setting], str
         lines.append(f"| {cpg} | {body} | {gait} | " + " | ".join(cells) + " |")
     count = f"{seeds}" if len(counts) == 1 else f"{seeds}-{max(counts)}"
     what = "the rollout" if seeds == 1 else f"the rollout, mean +- sd over {count} rollout seeds"
+    lines += ["", f"Distance in m after {what}; `*`: more than 5 % (and 1 cm) from its reference."]
+    if not compared:  # e.g. contact times side by side: nothing is any other's reference
+        return "\n".join(lines) + "\n"
     lines += [
-        "",
-        f"Distance in m after {what}; `*`: more than 5 % (and 1 cm) from its reference.",
         "",
         "| setting | compared with | within 5 % |"
         + (" 95 % CI within 5 % | 95 % CI beyond 5 % |" if seeds > 1 else ""),

@@ -99,3 +99,13 @@ def test_a_setting_names_its_physics_step_iterations_erp_and_perturbation(study)
     assert study.name(study.parse("10x50e0.1+")) == "1/2400 s, 50 it, ERP 0.1, +1e-6 rad"
     assert study.reference(FINE, [COARSE, (10, 50, False, 0.1), FINE]) is None
     assert study.reference(COARSE, [COARSE, (10, 50, False, 0.1)]) == (10, 50, False, 0.1)
+
+
+def test_settings_without_a_reference_print_their_distances_only(study) -> None:
+    stiff, soft = (20, 100, False, 0.001), (20, 100, False, 0.005)  # one step, two contacts
+    results = {
+        ("paper", "nominal", "trot"): {stiff: np.array([0.5, 0.7]), soft: np.array([0.1, 0.1])}
+    }
+    text = study.table(results, [stiff, soft])
+    assert "| paper | nominal | trot | 0.600 +- 0.141 | 0.100 +- 0.000 |" in text
+    assert "compared with" not in text and "95 % CI" not in text
