@@ -121,7 +121,7 @@ def read_raw(paths: list[Path], conditions: Conditions) -> dict[tuple, float]:
                 if held != conditions:
                     raise SystemExit(
                         f"{path} holds {held}; this run is of {conditions} "
-                        "(--steps, --servo, --foot, the script)"
+                        "(--steps, --servo, --foot; the engine is the script that wrote it)"
                     )
                 setting = (
                     int(row["substeps"]),
