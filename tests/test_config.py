@@ -29,6 +29,16 @@ def test_defaults_are_the_papers_and_ours():
     assert dict(cfg.morphology.bounds)["hind_leg_length"] == [0.8, 1.2]
 
 
+def test_the_fine_sim_is_the_default_at_a_quarter_of_its_physics_step():
+    default, fine = composed(), composed(["sim=pybullet_fine"])
+    assert fine.sim.substeps == 4 * default.sim.substeps == 20
+    assert {k: v for k, v in fine.sim.items() if k != "substeps"} == {
+        k: v for k, v in default.sim.items() if k != "substeps"
+    }
+    _, kwargs, _ = env_kwargs_from_config(fine)
+    assert kwargs["sim"].physics_dt == pytest.approx(1 / 4800)
+
+
 def test_config_builds_the_env_it_describes():
     cfg = composed(["morphology.hind_leg_length=1.2", "env.max_episode_steps=7"])
     env = make_env(cfg)
