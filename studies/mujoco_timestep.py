@@ -197,6 +197,7 @@ def setting(substeps: int, contact_time: float) -> study.Setting:
 
 
 def label(setting: study.Setting) -> str:
+    """A MuJoCo setting's column head: its physics step and contact time constant."""
     substeps, _, _, contact_time = setting
     return f"1/{240 * substeps} s, contact {1e3 * contact_time:g} ms"
 

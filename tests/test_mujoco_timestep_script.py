@@ -52,12 +52,12 @@ def test_a_leg_in_free_fall_follows_the_hobby_servo_law_worked_out_by_hand(scrip
     runner.load(Morphology.nominal())
     runner.data.qpos[2] = 1.0  # 1 m up: 0.1 s of free fall is 5 cm
     runner.servos.reset()
-    h, target = SIM.physics_dt, 0.3
+    h, target, no_load = SIM.physics_dt, 0.3, ROBOT.servo_max_velocity
     expected, q = [], 0.0
     for _ in range(24 * SIM.substeps):  # 0.1 s: five 20 ms servo frames of the same setpoint
         error = target - q
         if abs(error) > ROBOT.servo_deadband:
-            q += h * float(np.clip(error / ROBOT.servo_lag, -10.47, 10.47))
+            q += h * float(np.clip(error / ROBOT.servo_lag, -no_load, no_load))
         expected.append(q)
     angles = []
     for _ in range(24):
@@ -66,7 +66,7 @@ def test_a_leg_in_free_fall_follows_the_hobby_servo_law_worked_out_by_hand(scrip
     simulated = np.array(angles)
     # the torques come from a one-step linear response measured at the step's start: the first
     # step from rest misses by 3e-6 rad (3e-4 of its 0.0087 rad), and no angle by more
-    assert simulated[0] == pytest.approx(SIM.substeps * h * 10.47, abs=1e-5)  # no-load speed
+    assert simulated[0] == pytest.approx(SIM.substeps * h * no_load, abs=1e-5)
     np.testing.assert_allclose(
         simulated, np.array(expected)[SIM.substeps - 1 :: SIM.substeps], atol=1e-5
     )
