@@ -49,6 +49,7 @@ from scipy.spatial.transform import Rotation
 
 from cpgquad.cpg import CPG, CPGParams
 from cpgquad.envs import SimParams
+from cpgquad.envs.quadruped import spawn_height
 from cpgquad.envs.servo import ServoBank
 from cpgquad.gaits import CLASSICAL_GAITS
 from cpgquad.morphology import Morphology, RobotSpec
@@ -118,8 +119,7 @@ class MujocoRollout:
         self._response = np.empty((2 * self.model.nv + self.model.na, self.model.nu))
         self.hinges = self.model.jnt_dofadr[1:]  # the free joint is joint 0
         self.angles = self.model.jnt_qposadr[1:]
-        legs = self.robot.leg_length * max(morphology.front_leg_length, morphology.hind_leg_length)
-        self.data.qpos[2] = self.robot.body_height / 2 + legs + self.sim.spawn_clearance
+        self.data.qpos[2] = spawn_height(morphology, self.robot, self.sim)
         mujoco.mj_forward(self.model, self.data)
 
     def _motor_torques(self, speeds: np.ndarray, limits: np.ndarray) -> np.ndarray:
@@ -164,9 +164,7 @@ class MujocoRollout:
             data.ctrl[:] = self._torques
             mujoco.mj_step(model, data)
         roll, pitch, _ = Rotation.from_quat(data.qpos[3:7], scalar_first=True).as_euler("xyz")
-        return (
-            abs(roll) > sim.max_tilt or abs(pitch) > sim.max_tilt or data.qpos[2] < sim.min_height
-        )
+        return sim.fallen(roll, pitch, data.qpos[2])
 
     def reset(self, morphology: Morphology, seed: int) -> None:
         """``QuadrupedEnv.reset(seed=seed)`` in MuJoCo: the robot loaded, its servos powered

@@ -42,6 +42,13 @@ def check_action(action: Any, name: str) -> np.ndarray:
     return array
 
 
+def spawn_height(morphology: Morphology, robot: RobotSpec, sim: SimParams) -> float:
+    """Height (m) of the body's centre at reset: the longer legs' feet ``sim.spawn_clearance``
+    above the floor."""
+    legs = robot.leg_length * max(morphology.front_leg_length, morphology.hind_leg_length)
+    return robot.body_height / 2 + legs + sim.spawn_clearance
+
+
 class QuadrupedEnv(gym.Env):
     """The robot on a flat floor; one ``step`` is one mini-step of ``sim.dt`` seconds.
 
@@ -182,11 +189,7 @@ class QuadrupedEnv(gym.Env):
             for link in (-1, *self._joints)
         )
         self._loaded_morphology = self.morphology
-        legs = max(
-            self.robot.leg_length * self.morphology.front_leg_length,
-            self.robot.leg_length * self.morphology.hind_leg_length,
-        )
-        self._spawn_height = self.robot.body_height / 2 + legs + self.sim.spawn_clearance
+        self._spawn_height = spawn_height(self.morphology, self.robot, self.sim)
 
     def _reset_state(self) -> None:
         zeros = (0.0,) * 4
@@ -329,11 +332,7 @@ class QuadrupedEnv(gym.Env):
         self._q_history = [q, q1]
         self._qd_history = [qd, qd1]
         self._x = position[0]
-        sim = self.sim
-        fallen = (
-            abs(roll) > sim.max_tilt or abs(pitch) > sim.max_tilt or position[2] < sim.min_height
-        )
-        return values, fallen
+        return values, self.sim.fallen(roll, pitch, position[2])
 
     @property
     def cost_of_transport(self) -> float:

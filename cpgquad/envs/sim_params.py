@@ -86,6 +86,11 @@ class SimParams:
                 f"{self.restitution!r} must be at most 1"
             )
 
+    def fallen(self, roll: float, pitch: float, height: float) -> bool:
+        """Whether a body at ``roll``/``pitch`` (rad) with its centre ``height`` (m) above the
+        floor has fallen: tilted beyond ``max_tilt`` or lower than ``min_height``."""
+        return abs(roll) > self.max_tilt or abs(pitch) > self.max_tilt or height < self.min_height
+
     @property
     def physics_dt(self) -> float:
         """The physics step PyBullet takes, s: ``dt / substeps``."""
