@@ -12,7 +12,15 @@ from hydra import compose, initialize_config_module
 
 from cpgquad.config import register_all
 
-APPS = ("coopt", "train", "gaits", "export", "urdf")
+APPS = ("coopt", "train", "gaits", "export", "urdf", "calibrate")
+# Options of a group an app cannot take, so its --help leaves them out: coopt needs DualSAC's two
+# networks, and co-optimisation, gait evaluation and calibration all act through the CPG's phases.
+NOT_OFFERED = {
+    ("coopt", "agent"): {"sac", "sac_paper"},
+    ("coopt", "env"): {"vanilla"},
+    ("gaits", "env"): {"vanilla"},
+    ("calibrate", "env"): {"vanilla"},
+}
 CONF = Path(__file__).resolve().parents[1] / "cpgquad" / "conf"
 
 
@@ -50,5 +58,6 @@ def test_help_describes_the_app_and_lists_exactly_its_groups(helps, app):
     assert set(listed) - {"hydra/launcher"} == used
     for group, options in listed.items():
         if not group.startswith("hydra/"):
-            for option in filter(None, options.split(", ")):  # "()": the user brings one
-                assert (CONF / group / f"{option}.yaml").is_file(), (group, option)
+            shipped = {f.stem for f in (CONF / group).glob("*.yaml")}  # "()": the user brings one
+            offered = shipped - NOT_OFFERED.get((app, group), set())
+            assert set(filter(None, options.split(", "))) == offered, (group, options)

@@ -36,6 +36,24 @@ timeout: null        # s of wall time after which no new trial starts (null: all
                      # shared machines, where a trial's wall time is anyone's guess
 
 hydra:
+  help:  # --help: this app's own description and groups (Hydra's default lists every group)
+    app_name: cpgquad-calibrate
+    template: |-
+      cpgquad-calibrate: fit a few uncertain model parameters (by default foot-floor friction and
+      the CPG offset X) to the gait speeds measured on a real robot, with Optuna. target= names
+      the measurements (a YAML file; the default is the paper's robot); parameters= declares what
+      is fitted and in which range. The run folder receives optuna.journal, trials.csv, fit.csv
+      and calibrated/fit.yaml, which the other apps take: --config-dir <run folder> calibrated=fit.
+
+      Config groups (group=option): robot (mg90s_pla), cpg (paper, mg90s), sim (pybullet,
+      pybullet_fine), env (cpg), morphology (nominal), hydra/launcher (joblib, submitit_local,
+      slurm), calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder>
+      calibrated=fit)
+
+      Set any key as key=value. The composed config:
+
+      $CONFIG
+      Hydra's own options: --hydra-help
   run:
     dir: outputs/calibrate/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
