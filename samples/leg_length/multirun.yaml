@@ -2,7 +2,7 @@ hydra:
   run:
     dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: /tmp/calib_sens2/table2
+    dir: /work/runs/s16/leg_length_default
     subdir: ${hydra.job.num}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -11,7 +11,7 @@ hydra:
     max_batch_size: null
     params: null
   help:
-    app_name: ${hydra.job.name}
+    app_name: cpgquad-gaits
     header: '${hydra.help.app_name} is powered by Hydra.
 
       '
@@ -20,27 +20,43 @@ hydra:
       Use --hydra-help to view Hydra specific help
 
       '
-    template: '${hydra.help.header}
+    template: 'cpgquad-gaits: evaluate gaits on one body (Tables II-III, Fig. 8):
+      the classical walk, trot
 
-      == Configuration groups ==
+      and pace, a PSO search over the four phases (mode=pso), or a trained policy
+      or gait.json
 
-      Compose your configuration from those groups (group=option)
+      (mode=policy). The run folder receives gaits.csv (each gait''s distance, energy
+      and return:
+
+      means and sd over evaluation_seeds rollouts reset with seeds 10000 on), contacts.csv,
+
+      gait.json (the best mean distance) and, with record=true, a GIF per gait; logger=wandb
+
+      uploads them as a W&B artifact.
 
 
-      $APP_CONFIG_GROUPS
+      Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal),
+      sim
+
+      (pybullet), robot (mg90s_pla), logger (none, tensorboard, wandb), hydra/launcher
+      (joblib,
+
+      submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate
+      fit,
+
+      --config-dir <run folder> calibrated=fit)
 
 
-      == Config ==
+      Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises
+      the
 
-      Override anything in the config (foo.bar=value)
+      returned objective). The composed config:
 
 
       $CONFIG
 
-
-      ${hydra.help.footer}
-
-      '
+      Hydra''s own options: --hydra-help'
   hydra_help:
     template: 'Hydra (${hydra.runtime.version})
 
@@ -110,12 +126,13 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=/tmp/calib_sens2/table2
+    - hydra.sweep.dir=/work/runs/s16/leg_length_default
     - hydra.mode=MULTIRUN
     task:
     - mode=classical
     - workers=0
     - steps=100
+    - evaluation_seeds=10
     - contact_cycles=1
     - contact_warmup=0
     - morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2
@@ -123,7 +140,7 @@ hydra:
   job:
     name: gaits
     chdir: null
-    override_dirname: contact_cycles=1,contact_warmup=0,mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
+    override_dirname: contact_cycles=1,contact_warmup=0,evaluation_seeds=10,mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
     id: ???
     num: ???
     config_name: gaits
@@ -137,19 +154,20 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /tmp/calib_phys_repo
+    cwd: /work/wt/s16
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: /tmp/calib_phys_repo/cpgquad/conf
-      schema: file
+    - path: cpgquad.conf
+      schema: pkg
       provider: main
     - path: ''
       schema: structured
       provider: schema
     output_dir: ???
     choices:
+      logger: none
       calibrated: null
       morphology: nominal
       env: cpg
@@ -175,6 +193,7 @@ robot:
   leg_radius: 0.005
   leg_density: 1240.0
   edge_offset: 0.01
+  foot: flat
   servo: hobby
   servo_max_torque: 0.176
   servo_max_velocity: 10.47
@@ -242,19 +261,31 @@ morphology:
     hind_leg_radius:
     - 0.8
     - 1.2
+logger:
+  kind: none
+  project: cpgquad
+  entity: null
+  group: null
+  mode: null
 mode: classical
 gait: all
 steps: 100
 seed: 0
+evaluation_seeds: 10
 workers: 0
 pso:
   particles: 30
   iterations: 100
   seed: 0
   seed_classical: true
+  validation_seeds: 0
+  validation_top: 10
+  validation_separation: 0.3
 policy:
   path: null
   network: individual
+  gait_steps: 20
+  trust: false
 contact_cycles: 1
 contact_warmup: 0
 record: false
