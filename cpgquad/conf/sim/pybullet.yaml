@@ -7,10 +7,10 @@ dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini
                           # N = 1/(f dt) = 24 per RL step at the paper's 10 Hz, as in the paper
 substeps: 5               # physics steps per mini-step (PyBullet steps dt/5 = 1/1200 s, and a
                           # 20 ms servo frame is exactly 24 of them). 1/240 s is off by 11-84 %.
-                          # On means over seeds, 1/1200 s has trot within 5 % of 1/2400 s, walk
-                          # 10-27 % off; pace jumps up to 16 % from 1/2400 to 1/4800 s, and
-                          # 1/4800 s has 8 of 9 means within 5 % of 1/9600 s: sim=pybullet_fine,
-                          # 3.5x the cost (studies/timestep_convergence.md)
+                          # On means over 80 seeds, 1/1200 s has trot within 5 % of 1/2400 s,
+                          # walk and pace up to 33 % off; 1/4800 s has 8 of 9 means within 5 %
+                          # of 1/9600 s: sim=pybullet_fine, 3.5x the cost. Table II's verdicts
+                          # are the same at both (studies/timestep_convergence.md, REPRODUCTION)
 solver_iterations: 50     # PyBullet's default; 100 moves no mean distance by 5 % at 1/2400 or
                           # 1/4800 s (40 seeds, same study), so the solver is converged in it
 gravity: -9.81
