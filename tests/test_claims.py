@@ -10,14 +10,14 @@ from cpgquad.gaits.claims import claims, leg_block, supports
 LEGS = (0.8, 1.0, 1.2)
 
 
-def _grid(seeds: int = 1) -> pd.DataFrame:
-    """walk = d, trot = 2 d + 0.1, pace = 0.05 with d = xi3 - xi5; with several seeds, rows
-    spread by +-0.3 around those values (their mean is the value)."""
+def _grid(two_seeds: bool = False) -> pd.DataFrame:
+    """walk = d, trot = 2 d + 0.1, pace = 0.05 with d = xi3 - xi5; with two seeds, two rows
+    0.3 below and above each value (their mean is the value)."""
     rows = []
     for xi3, xi5 in itertools.product(LEGS, LEGS):
         d = xi3 - xi5
         for gait, distance in (("walk", d), ("trot", 2 * d + 0.1), ("pace", 0.05)):
-            spread = [0.0] if seeds == 1 else [-0.3, 0.3]
+            spread = [-0.3, 0.3] if two_seeds else [0.0]
             for k in spread:
                 rows.append({"xi3": xi3, "xi5": xi5, "gait": gait, "distance": distance + k})
     return pd.DataFrame(rows)
@@ -40,7 +40,7 @@ def test_claims_on_a_grid_computed_by_hand():
 
 
 def test_several_seeds_count_with_their_mean():
-    assert claims(_grid(seeds=2)) == claims(_grid())
+    assert claims(_grid(two_seeds=True)) == claims(_grid())
 
 
 def test_supports_reads_counts_shares_and_truth():

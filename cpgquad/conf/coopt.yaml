@@ -54,11 +54,11 @@ hydra:
       collects iterations.csv, candidates.csv, gait.json, optuna.journal and checkpoints.
       resume=<run folder> continues a stopped run.
 
-      Config groups (group=option): experiment (smoke, quick, paper), optimizer (bo, uniform,
-      pso, coadapt), logger (none, tensorboard, wandb), agent (dual_sac, dual_sac_paper), cpg
-      (paper, mg90s), env (cpg), morphology (nominal), sim (pybullet, pybullet_fine), robot
-      (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate fit,
-      --config-dir <run folder> calibrated=fit)
+      Config groups (group=option): experiment (smoke, quick, paper), optimizer (bo, uniform, pso,
+      coadapt), logger (none, tensorboard, wandb), agent (dual_sac, dual_sac_paper), cpg (paper,
+      mg90s), env (cpg), morphology (nominal), sim (pybullet, pybullet_fine), robot (mg90s_pla),
+      hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option ships: a
+      cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:

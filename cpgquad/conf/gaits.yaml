@@ -58,9 +58,9 @@ hydra:
       uploads them as a W&B artifact.
 
       Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
-      (pybullet, pybullet_fine), robot (mg90s_pla), logger (none, tensorboard, wandb), hydra/launcher (joblib,
-      submitit_local, slurm), calibrated () (no option ships: a cpgquad-calibrate fit,
-      --config-dir <run folder> calibrated=fit)
+      (pybullet, pybullet_fine), robot (mg90s_pla), logger (none, tensorboard, wandb),
+      hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option ships: a
+      cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 
       Set any key as key=value; -m runs a sweep (-m hydra/sweeper=cpgquad_optuna optimises the
       returned objective). The composed config:

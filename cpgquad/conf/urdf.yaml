@@ -17,8 +17,8 @@ hydra:
       nominal robot, eqs 1-10 of the paper) into out=<folder>; the file name depends on the body.
 
       Config groups (group=option): morphology (nominal), sim (pybullet, pybullet_fine), robot
-      (mg90s_pla), calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder>
-      calibrated=fit)
+      (mg90s_pla), calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run
+      folder> calibrated=fit)
 
       Set any key as key=value. The composed config:
 
