@@ -2,7 +2,7 @@
 
     python studies/timestep_convergence.py [--steps 100] [--cpg paper] [--servo hobby] [--foot flat]
         [--settings 1x50 2x50 4x50 5x50 8x50 10x50 5x100 5x50+] [--seeds 1] [--first-seed 0]
-        [--raw rollouts.csv] [--out table.md]
+        [--bodies nominal ...] [--gaits walk ...] [--raw rollouts.csv] [--out table.md]
     python studies/timestep_convergence.py --table-from a.csv b.csv [--settings ...] [--out t.md]
 
 The RL step stays one CPG cycle of N mini-steps of dt = 1/240 s (eq 23); a setting ``SxI`` is
@@ -179,8 +179,11 @@ def simulate(
     rollouts: dict[tuple, float],
     raw: Path | None = None,
     batch: int = 10,
+    bodies: list[str] | None = None,
+    gaits: list[str] | None = None,
 ) -> None:
-    """Add to ``rollouts`` the distance in m of every (setting, body, gait, seed) it lacks.
+    """Add to ``rollouts`` the distance in m of every (setting, body, gait, seed) it lacks,
+    for ``bodies`` of ``BODIES`` and ``gaits`` of ``CLASSICAL_GAITS`` (default all).
 
     ``batch`` seeds at a time go through every setting and body, so a stopped run has its
     settings compared on the same seeds; ``rollouts`` is saved to ``raw`` after each batch.
@@ -192,10 +195,10 @@ def simulate(
         }
         for first in range(0, len(seeds), batch):
             for setting, evaluator in evaluators.items():
-                for body_name, body in BODIES.items():
+                for body_name in bodies or list(BODIES):
                     todo = [
                         (gait, seed)
-                        for gait in CLASSICAL_GAITS
+                        for gait in gaits or list(CLASSICAL_GAITS)
                         for seed in seeds[first : first + batch]
                         if (cpg_name, setting, body_name, gait, seed) not in rollouts
                     ]
@@ -204,7 +207,9 @@ def simulate(
                     offset = PERTURBATION if setting[2] else 0.0
                     phases = np.array([CLASSICAL_GAITS[gait] for gait, _ in todo]) + offset
                     results = evaluator.evaluate(
-                        ConstantPhases(phases), [body] * len(todo), seeds=[s for _, s in todo]
+                        ConstantPhases(phases),
+                        [BODIES[body_name]] * len(todo),
+                        seeds=[s for _, s in todo],
                     )
                     for (gait, seed), result in zip(todo, results, strict=True):
                         rollouts[(cpg_name, setting, body_name, gait, seed)] = result.distance
@@ -351,6 +356,8 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=1, help="rollout seeds per cell")
     parser.add_argument("--first-seed", type=int, default=0, help="the first rollout seed")
     parser.add_argument("--batch", type=int, default=10, help="seeds per evaluator call")
+    parser.add_argument("--bodies", nargs="+", default=None, choices=list(BODIES))
+    parser.add_argument("--gaits", nargs="+", default=None, choices=list(CLASSICAL_GAITS))
     parser.add_argument("--raw", type=Path, default=None, help="keep every rollout here (CSV)")
     parser.add_argument(
         "--table-from", type=Path, nargs="+", default=None, help="only tabulate these --raw CSVs"
@@ -371,7 +378,17 @@ def main() -> None:
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     for cpg in cpgs:  # the table so far after each CPG, so a stopped run keeps its part
         if args.table_from is None:
-            simulate(conditions, cpg, settings, seeds, rollouts, args.raw, args.batch)
+            simulate(
+                conditions,
+                cpg,
+                settings,
+                seeds,
+                rollouts,
+                args.raw,
+                args.batch,
+                args.bodies,
+                args.gaits,
+            )
         text = table(distances(rollouts, settings), settings)
         print(text, flush=True)
         if args.out is not None:

@@ -67,6 +67,13 @@ def test_a_resumed_run_redoes_only_the_missing_rollouts_and_equals_an_unbroken_o
     assert resumed == {key: d for key, d in unbroken.items() if key != kept}
 
 
+def test_a_run_of_some_bodies_and_gaits_simulates_only_those(study) -> None:
+    rollouts: dict = {}
+    short = study.Conditions(steps=2)
+    study.simulate(short, "paper", [COARSE], [0, 1], rollouts, bodies=["nominal"], gaits=["walk"])
+    assert sorted(rollouts) == [("paper", COARSE, "nominal", "walk", seed) for seed in (0, 1)]
+
+
 def test_a_rollout_file_of_other_steps_servo_foot_or_engine_is_refused(study, tmp_path) -> None:
     raw, conditions = tmp_path / "rollouts.csv", study.Conditions
     study.write_raw(raw, {("paper", COARSE, "nominal", "walk", 0): 0.5}, conditions())
