@@ -29,14 +29,23 @@ def test_defaults_are_the_papers_and_ours():
     assert dict(cfg.morphology.bounds)["hind_leg_length"] == [0.8, 1.2]
 
 
-def test_the_fine_sim_is_the_default_at_a_quarter_of_its_physics_step():
-    default, fine = composed(), composed(["sim=pybullet_fine"])
-    assert fine.sim.substeps == 4 * default.sim.substeps == 20
-    assert {k: v for k, v in fine.sim.items() if k != "substeps"} == {
+def test_the_fast_sim_is_the_default_at_four_times_its_physics_step():
+    default, fast = composed(), composed(["sim=pybullet_fast"])
+    assert default.sim.substeps == 4 * fast.sim.substeps == 20
+    assert {k: v for k, v in fast.sim.items() if k != "substeps"} == {
         k: v for k, v in default.sim.items() if k != "substeps"
     }
-    _, kwargs, _ = env_kwargs_from_config(fine)
+    _, kwargs, _ = env_kwargs_from_config(default)
     assert kwargs["sim"].physics_dt == pytest.approx(1 / 4800)
+    _, kwargs, _ = env_kwargs_from_config(fast)
+    assert kwargs["sim"].physics_dt == pytest.approx(1 / 1200)
+
+
+def test_the_small_presets_take_the_fast_sim_and_the_paper_s_the_default():
+    with initialize_config_module(config_module="cpgquad.conf", version_base="1.3"):
+        for experiment, substeps in (("smoke", 5), ("quick", 5), ("paper", 20)):
+            cfg = compose(config_name="coopt", overrides=[f"experiment={experiment}"])
+            assert cfg.sim.substeps == substeps, experiment
 
 
 def test_config_builds_the_env_it_describes():

@@ -26,7 +26,7 @@ from cpgquad.export.sketch import render_sketch
 from cpgquad.gaits import CLASSICAL_GAITS, GaitRecord
 from cpgquad.morphology import Morphology, RobotSpec
 
-H = 1.0 / 1200.0  # s; the default physics step, dt / substeps = (1/240) / 5
+H = 1.0 / 1200.0  # s; a physics step of sim=pybullet_fast, dt / substeps = (1/240) / 5
 G = 9.81
 
 
@@ -153,7 +153,7 @@ def test_servo_bank_holds_each_frame_s_first_target():
 def test_targets_between_frames_never_reach_pybullet():
     """Two rollouts that agree only on the mini-steps in which a frame starts move alike."""
     sim = SimParams()
-    per_frame = RobotSpec().servo_frame_period_us * 1e-6 / sim.physics_dt  # 24 physics steps
+    per_frame = RobotSpec().servo_frame_period_us * 1e-6 / sim.physics_dt  # 96 physics steps
     first = sim.settle_steps * sim.substeps  # physics steps before the episode's first
     starts_frame = [
         any((first + k * sim.substeps + s) % round(per_frame) == 0 for s in range(sim.substeps))

@@ -46,7 +46,7 @@ hydra:
       and calibrated/fit.yaml, which the other apps take: --config-dir <run folder> calibrated=fit.
 
       Config groups (group=option): robot (mg90s_pla), cpg (paper, mg90s), sim (pybullet,
-      pybullet_fine), env (cpg), morphology (nominal), hydra/launcher (joblib, submitit_local,
+      pybullet_fast), env (cpg), morphology (nominal), hydra/launcher (joblib, submitit_local,
       slurm), calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder>
       calibrated=fit)
 

@@ -56,7 +56,7 @@ hydra:
 
       Config groups (group=option): experiment (smoke, quick, paper), optimizer (bo, uniform, pso,
       coadapt), logger (none, tensorboard, wandb), agent (dual_sac, dual_sac_paper), cpg (paper,
-      mg90s), env (cpg), morphology (nominal), sim (pybullet, pybullet_fine), robot (mg90s_pla),
+      mg90s), env (cpg), morphology (nominal), sim (pybullet, pybullet_fast), robot (mg90s_pla),
       hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option ships: a
       cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 

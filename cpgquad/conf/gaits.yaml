@@ -58,7 +58,7 @@ hydra:
       uploads them as a W&B artifact.
 
       Config groups (group=option): cpg (paper, mg90s), env (cpg), morphology (nominal), sim
-      (pybullet, pybullet_fine), robot (mg90s_pla), logger (none, tensorboard, wandb),
+      (pybullet, pybullet_fast), robot (mg90s_pla), logger (none, tensorboard, wandb),
       hydra/launcher (joblib, submitit_local, slurm), calibrated () (no option ships: a
       cpgquad-calibrate fit, --config-dir <run folder> calibrated=fit)
 

@@ -45,7 +45,7 @@ hydra:
 
       Config groups (group=option): agent (dual_sac, dual_sac_paper, sac, sac_paper), env (cpg,
       vanilla), logger (none, tensorboard, wandb), cpg (paper, mg90s), morphology (nominal), sim
-      (pybullet, pybullet_fine), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm),
+      (pybullet, pybullet_fast), robot (mg90s_pla), hydra/launcher (joblib, submitit_local, slurm),
       calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run folder>
       calibrated=fit)
 

@@ -16,7 +16,7 @@ hydra:
       cpgquad-urdf: write the URDF of one body (six morphology scale factors applied to the
       nominal robot, eqs 1-10 of the paper) into out=<folder>; the file name depends on the body.
 
-      Config groups (group=option): morphology (nominal), sim (pybullet, pybullet_fine), robot
+      Config groups (group=option): morphology (nominal), sim (pybullet, pybullet_fast), robot
       (mg90s_pla), calibrated () (no option ships: a cpgquad-calibrate fit, --config-dir <run
       folder> calibrated=fit)
 

@@ -41,7 +41,7 @@ class SimParams:
     """
 
     dt: float = 1.0 / 240.0
-    substeps: int = 5
+    substeps: int = 20
     solver_iterations: int = 50
     gravity: float = -9.81
     lateral_friction: float = 0.5

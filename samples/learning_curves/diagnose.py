@@ -1,8 +1,9 @@
 """Why the learned gait falls short: what a trained DualSAC does, and what its critic believes.
 
 Trains DualSAC (``--agent``, a conf/agent name) from scratch on one body for ``--steps`` RL
-steps (200-step episodes, as ``learning_curves.py``), then, under the evaluation protocol
-(5 rollout seeds training never used), prints for each network (pi_ind, pi_pop):
+steps (200-step episodes and 1/1200 s physics, ``SAMPLE_SIM``, as ``learning_curves.py``),
+then, under the evaluation protocol (5 rollout seeds training never used), prints for each
+network (pi_ind, pi_pop):
 
 - the closed-loop distance: the deterministic policy itself drives the rollout;
 - the learned gait (``cpgquad.gaits.learned``: circular mean of its phases over 20 RL steps)

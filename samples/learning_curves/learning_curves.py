@@ -12,7 +12,9 @@ best classical gait of each body (scored the same way) as a dashed line.
     python samples/learning_curves/learning_curves.py summary --out curves.csv
 
 An agent is a ``conf/agent`` name, optionally followed by agent keys to measure a variant:
-``--agents dual_sac dual_sac:gamma=0.9``.
+``--agents dual_sac dual_sac:gamma=0.9``. ``--sim`` is the ``conf/sim`` option; it defaults to
+``pybullet_fast`` (1/1200 s), the physics step of every committed curve since issue 11, not to
+the package's 1/4800 s. Rows do not record it: give each ``--sim`` its own ``--out``.
 """
 
 from __future__ import annotations
@@ -48,11 +50,14 @@ def body_factors(body: str) -> list[float]:
 
 
 KEYS = ("agent", "body", "seed", "cpg")
+SAMPLE_SIM = "pybullet_fast"
+"""The ``conf/sim`` option (1/1200 s) of every committed curve and Table III sample since issue
+11; ``table3.py`` and ``diagnose.py`` run at it too."""
 
 
-def _setup(agent: str, cpg: str, body: str):
+def _setup(agent: str, cpg: str, body: str, sim: str = SAMPLE_SIM):
     """The agent config and env kwargs of ``agent`` (a conf/agent name, optionally with agent
-    keys, ``dual_sac:gamma=0.9:gradient_steps=2``) on ``body`` at ``cpg``."""
+    keys, ``dual_sac:gamma=0.9:gradient_steps=2``) on ``body`` at ``cpg``, physics ``sim``."""
     from hydra import compose, initialize_config_module
     from omegaconf import OmegaConf
 
@@ -65,7 +70,8 @@ def _setup(agent: str, cpg: str, body: str):
     with initialize_config_module("cpgquad.conf", version_base="1.3"):
         name, *keys = agent.split(":")
         agent_keys = [f"agent.{key}" for key in keys]
-        cfg = compose("train", overrides=[f"agent={name}", *agent_keys, f"cpg={cpg}", *factors])
+        overrides = [f"agent={name}", *agent_keys, f"cpg={cpg}", f"sim={sim}", *factors]
+        cfg = compose("train", overrides=overrides)
     return OmegaConf.to_object(cfg.agent), env_kwargs_from_config(cfg)[1]
 
 
@@ -88,9 +94,9 @@ def _job(args: tuple) -> list[dict]:
 
     from cpgquad.training import learning_curve
 
-    agent_name, body, seed, cpg, steps, every, episode_steps, validation, out = args
+    agent_name, body, seed, cpg, sim, steps, every, episode_steps, validation, out = args
     th.set_num_threads(1)
-    agent, env_kwargs = _setup(agent_name, cpg, body)
+    agent, env_kwargs = _setup(agent_name, cpg, body, sim)
     keys = dict(zip(KEYS, (agent_name, body, seed, cpg), strict=True))
     rows = learning_curve(
         agent, env_kwargs, seed, steps, every, episode_steps,
@@ -99,14 +105,14 @@ def _job(args: tuple) -> list[dict]:
     return [{**keys, **row} for row in rows]
 
 
-def _classical_rows(bodies: list[str], cpg: str) -> list[dict]:
+def _classical_rows(bodies: list[str], cpg: str, sim: str) -> list[dict]:
     from cpgquad.gaits import CLASSICAL_GAITS
     from cpgquad.gaits.search import score_gait
     from cpgquad.rollouts import CandidateEvaluator, EvaluationProtocol
 
     rows = []
     for body in bodies:
-        _, env_kwargs = _setup("dual_sac", cpg, body)
+        _, env_kwargs = _setup("dual_sac", cpg, body, sim)
         kwargs = {k: v for k, v in env_kwargs.items() if k != "morphology"}
         with CandidateEvaluator(kwargs, 100, 1.0) as evaluator:
             for name, phases in CLASSICAL_GAITS.items():
@@ -123,10 +129,10 @@ def run(args: argparse.Namespace) -> None:
     locked per row), so a run stopped early keeps every probe done."""
     out = Path(args.out)
     if args.classical:
-        for row in _classical_rows(args.bodies, args.cpg):
+        for row in _classical_rows(args.bodies, args.cpg, args.sim):
             _append(out, row)
     jobs = [
-        (agent, body, seed, args.cpg, args.steps, args.every, args.episode_steps,
+        (agent, body, seed, args.cpg, args.sim, args.steps, args.every, args.episode_steps,
          args.validation, str(out))
         for seed, body, agent in itertools.product(args.seeds, args.bodies, args.agents)
     ]  # fmt: skip
@@ -251,6 +257,7 @@ def main() -> None:
     )
     runner.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     runner.add_argument("--cpg", default="mg90s")
+    runner.add_argument("--sim", default=SAMPLE_SIM, help="conf/sim option (see above)")
     runner.add_argument("--steps", type=int, default=3000)
     runner.add_argument("--every", type=int, default=500)
     runner.add_argument("--episode-steps", type=int, default=200)

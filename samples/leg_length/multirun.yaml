@@ -2,7 +2,7 @@ hydra:
   run:
     dir: outputs/gaits/${mode}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: /work/runs/s16/leg_length_default
+    dir: /work/runs/s16/leg_length_fine
     subdir: ${hydra.job.num}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -126,7 +126,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=/work/runs/s16/leg_length_default
+    - hydra.sweep.dir=/work/runs/s16/leg_length_fine
     - hydra.mode=MULTIRUN
     task:
     - mode=classical
@@ -135,12 +135,13 @@ hydra:
     - evaluation_seeds=10
     - contact_cycles=1
     - contact_warmup=0
+    - sim=pybullet_fine
     - morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2
     - morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2
   job:
     name: gaits
     chdir: null
-    override_dirname: contact_cycles=1,contact_warmup=0,evaluation_seeds=10,mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,steps=100,workers=0
+    override_dirname: contact_cycles=1,contact_warmup=0,evaluation_seeds=10,mode=classical,morphology.front_leg_length=0.8,0.9,1.0,1.1,1.2,morphology.hind_leg_length=0.8,0.9,1.0,1.1,1.2,sim=pybullet_fine,steps=100,workers=0
     id: ???
     num: ???
     config_name: gaits
@@ -171,7 +172,7 @@ hydra:
       calibrated: null
       morphology: nominal
       env: cpg
-      sim: pybullet
+      sim: pybullet_fine
       cpg: paper
       robot: mg90s_pla
       hydra/env: default
@@ -212,7 +213,7 @@ cpg:
   dt: ${sim.dt}
 sim:
   dt: 0.004166666666666667
-  substeps: 5
+  substeps: 20
   solver_iterations: 50
   gravity: -9.81
   lateral_friction: 0.5

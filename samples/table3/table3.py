@@ -20,6 +20,9 @@ pi_pop after the search) on the body; ``table`` adds their row. ``bodies`` takes
 run's best body instead and compares the gait the run kept there with walk, trot and pace (the
 table of the co-optimised bodies).
 
+Every rollout steps the physics at 1/1200 s (``sim=pybullet_fast``, ``learning_curves.SAMPLE_SIM``),
+as the committed samples were made, not at the package's default 1/4800 s.
+
 Samples: learned, pi_pop and PSO, one value per training / co-optimisation / search seed
 (each the mean over the 5 evaluation rollouts); a classical gait has no training, so its
 sample is its 5 rollouts.

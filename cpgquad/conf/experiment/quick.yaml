@@ -4,6 +4,12 @@ defaults:
   # The servo-feasible CPG (4 Hz), so that the main job's gait.json goes straight to
   # cpgquad-export and the robot; the library's and the other apps' default stays the paper's.
   - override /cpg: mg90s
+  # 1/1200 s instead of the default 1/4800 s: at 4 Hz an RL step is 60 mini-steps, whose
+  # physics costs 77 ms at 1/4800 s against 24 ms (3.3x). At 4 Hz, 1/1200 s keeps every sign
+  # and each body's order of the gaits, not every distance to 5 % (studies/
+  # timestep_convergence.md section 4f): check a distance of the run's gait.json at the default
+  # with cpgquad-gaits mode=policy policy.path=<run>/gait.json cpg=mg90s
+  - override /sim: pybullet_fast
 iterations: 10
 training:
   steps_per_morphology: 1000   # RL steps on each body (5 hand-set + 10 searched = 15 bodies);

@@ -2,6 +2,8 @@
 # Seconds: the whole pipeline end to end on a toy budget (tests use it).
 # Each optimizer's toy sizes are in experiment/optimizer/smoke/<optimizer>.yaml (optimizers
 # have different option names; the optimizer's own file merges them in).
+defaults:
+  - override /sim: pybullet_fast  # 1/1200 s: a smoke run checks the pipeline, not the physics
 iterations: 2
 initial_morphologies:
   - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]

@@ -4,5 +4,6 @@
 - evaluation_seeds=10
 - contact_cycles=1
 - contact_warmup=0
+- sim=pybullet_fine
 - morphology.front_leg_length=0.9
 - morphology.hind_leg_length=0.9
