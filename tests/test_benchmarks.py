@@ -21,6 +21,7 @@ SMALLEST = {
     "learner_cost": "--steps 2 --rounds 1 --batch-size 8",
     "pso_sampler": "--particles 6 --generations 5 --window 2",
     "search_throughput": "--candidates 2 --horizon 2 --rounds 1 --workers 1",
+    "step_cost": "--steps 2 --rounds 1 --settings 1x10",
     "gp_cost": "--horizon 2 --workers 1 --seeds 1 --profiles quick",
     "coopt_floor": "--experiment smoke --grad-steps 2",
     "time_to_gait": "--steps 3 --budget 4 --every 2 --episode-steps 4 --particles 2 --iterations 1",

@@ -100,11 +100,13 @@ def test_fit_recovers_known_friction_and_offset_from_elsewhere(synthetic, tmp_pa
         assert abs(result.values[key] - value) <= TOLERANCE[key], (key, result.values)
     assert result.loss < 0.05 * result.start_loss
 
-    fitted = yaml.safe_load((tmp_path / CALIBRATED).read_text())
-    assert fitted == {
-        "sim": {"lateral_friction": result.values["sim.lateral_friction"]},
+    text = (tmp_path / CALIBRATED).read_text()
+    fitted = yaml.safe_load(text)
+    assert fitted == {  # with the physics step it was fitted at (FAST: one step per mini-step)
+        "sim": {"substeps": 1, "lateral_friction": result.values["sim.lateral_friction"]},
         "cpg": {"X": result.values["cpg.X"]},
     }
+    assert "# Fitted at the physics step 1/240 s (sim.substeps = 1" in text
     with (tmp_path / "trials.csv").open() as handle:
         trials = list(csv.DictReader(handle))
     assert len(trials) == TRIALS
@@ -141,6 +143,7 @@ def test_app_writes_a_fit_that_cpgquad_gaits_composes(tmp_path):
     assert composed.returncode == 0, composed.stderr[-3000:]
     config = yaml.safe_load(composed.stdout)
     assert config["sim"]["lateral_friction"] == fitted["sim"]["lateral_friction"]
+    assert config["sim"]["substeps"] == fitted["sim"]["substeps"] == 1  # the fit's step, not 20
     assert config["robot"]["servo_max_velocity"] == fitted["robot"]["servo_max_velocity"]
     assert config["robot"]["leg_length"] == RobotSpec().leg_length  # the rest: the base robot
     assert config["cpg"]["f"] == 4.0

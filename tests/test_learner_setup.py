@@ -245,6 +245,7 @@ def test_coopt_gaits_and_train_report_the_same_learned_gait(tmp_path: Path) -> N
             "gaits",
             overrides=["mode=policy", f"policy.path={coopt_model}", "policy.gait_steps=3",
                        "steps=2", "workers=0", "contact_cycles=1", "contact_warmup=0",
+                       "sim=pybullet_fast",  # the physics of the run (experiment=smoke)
                        *(f"morphology.{f}={v}" for f, v in searched.to_dict().items())],
         )  # fmt: skip
     (tmp_path / "gaits").mkdir()

@@ -21,7 +21,7 @@ from cpgquad.envs.factory import make_cpg_env
 from cpgquad.morphology import Morphology, RobotSpec
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
-SIM = SimParams()  # 5 physics steps per 1/240 s mini-step
+SIM = SimParams(substeps=5)  # 1/1200 s (sim=pybullet_fast), the step the tolerances are for
 ROBOT = RobotSpec()  # hobby servo, flat foot
 
 
