@@ -1,9 +1,0 @@
-- mode=classical
-- workers=0
-- steps=50
-- evaluation_seeds=10
-- contact_cycles=1
-- contact_warmup=0
-- morphology.front_leg_length=0.8
-- morphology.hind_leg_length=1.0
-- sim=pybullet_fine
