@@ -5,7 +5,7 @@ iterations; the RL step stays one CPG cycle (N mini-steps of 1/240 s). Every set
 same constant trot on the nominal body through the same rollouts (one
 :class:`~cpgquad.rollouts.CandidateEvaluator` each, interleaved rounds, medians):
 
-    python benchmarks/step_cost.py [--cpg-hz 10] [--settings 5x50 20x50 20x10] [--steps 30]
+    python -m benchmarks.step_cost [--cpg-hz 10] [--settings 5x50 20x10] [--steps 30]
 
 The last line is the first setting's cost per RL step divided by the default's (``sim.substeps``
 and ``sim.solver_iterations`` of :class:`~cpgquad.envs.SimParams`).

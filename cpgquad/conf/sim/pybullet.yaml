@@ -6,12 +6,12 @@ defaults:
 dt: 0.004166666666666667  # s; 1/240, the CPG mini-step: one CPG update per mini-step (eq 23),
                           # N = 1/(f dt) = 24 per RL step at the paper's 10 Hz, as in the paper
 substeps: 20              # physics steps per mini-step: PyBullet steps dt/20 = 1/4800 s (a 20 ms
-                          # servo frame is 96 of them). The coarsest step whose mean distances
-                          # are within 5 % of the next finer step's: on 80 rollout seeds, 8 of 9
-                          # (body, gait) means against 1/9600 s; 1/1200 s has only 4 of 9
-                          # against 1/2400 s and 1/240 s is off by 11-84 %
-                          # (studies/timestep_convergence.md). sim=pybullet_fast is 1/1200 s
-                          # at a third of the cost, for searches and training runs
+                          # servo frame is 96 of them), the coarsest step at which the mean
+                          # distances settle: 8 of 9 (body, gait) means within 5 % of 1/9600 s on
+                          # 80 rollout seeds, the ninth within 2.1 % of 1/19200 s on 160. At
+                          # 1/1200 s only 4 of 9 are within 5 % of 1/2400 s, and 1/240 s is off
+                          # by 11-84 % (studies/timestep_convergence.md). sim=pybullet_fast is
+                          # 1/1200 s at a third of the cost, for searches and training runs
 solver_iterations: 50     # PyBullet's default; 100 moves no mean distance by 5 % at 1/2400 or
                           # 1/4800 s (40 seeds, same study), so the solver is converged in it
 gravity: -9.81
