@@ -45,7 +45,7 @@ GROUPS: dict[str, type] = {"robot": RobotSpec, "sim": SimParams, "cpg": CPGParam
 """Config groups whose fields can be fitted, and the dataclass each one builds."""
 FIXED = ("cpg.f", "cpg.dt", "sim.dt")
 """Keys that cannot be fitted: f is each measurement's own, the time step is not a property of
-the robot (and the CPG runs once per physics step)."""
+the robot (and the CPG runs once per mini-step of sim.dt)."""
 SAMPLERS = ("tpe", "gp", "random")
 JOURNAL = "optuna.journal"
 STUDY = "calibration"

@@ -39,7 +39,7 @@ hydra:
     app_name: cpgquad-train
     template: |-
       cpgquad-train: train one learner on one body (the runs of Fig. 7): DualSAC or SB3's SAC, on
-      the CPG env (4 phases per cycle) or the vanilla env (4 joint targets per physics step). The
+      the CPG env (4 phases per cycle) or the vanilla env (4 joint targets per mini-step). The
       run folder receives model.zip, episodes.csv, tensorboard/ and, with eval_freq and save_freq,
       eval/ and checkpoints/; logger=wandb adds a W&B run (wandb/) with the model and gait.json.
 

@@ -88,7 +88,7 @@ def env_kwargs_from_config(cfg: DictConfig) -> tuple[str, dict, int]:
         if abs(cpg.dt - sim.dt) > 1e-12:
             raise ConfigError(
                 f"cpg.dt = {cpg.dt} differs from sim.dt = {sim.dt}; "
-                "the CPG runs once per physics step"
+                "the CPG runs once per mini-step of sim.dt"
             )
         kwargs["cpg"] = cpg
         default_horizon = PAPER_HORIZON
@@ -107,7 +107,7 @@ def make_env(
 
     ``cfg.env.kind`` is ``cpg`` or ``vanilla``; the horizon is ``max_episode_steps`` if given,
     else ``cfg.env.max_episode_steps`` in that env's steps (null: 1000 RL steps, i.e. 1000 N
-    physics steps for the vanilla env). ``overrides`` replace constructor arguments.
+    mini-steps for the vanilla env). ``overrides`` replace constructor arguments.
     """
     env_id, kwargs, horizon = env_kwargs_from_config(cfg)
     kwargs.update(overrides)

@@ -102,7 +102,7 @@ class EnvConfig:
     """Which env: ``cpg`` (phases, one CPG cycle per step) or ``vanilla`` (joint targets)."""
 
     kind: str = "cpg"
-    max_episode_steps: int | None = None  # null: 1000 RL steps (x N physics steps if vanilla)
+    max_episode_steps: int | None = None  # null: 1000 RL steps (x N mini-steps if vanilla)
 
 
 def _group(name: str) -> FieldSpec:

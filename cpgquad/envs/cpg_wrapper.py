@@ -74,7 +74,7 @@ class CPGActionWrapper(
         if not math.isclose(params.dt, dt, rel_tol=1e-9):
             raise ConfigError(
                 f"CPG dt = {params.dt} differs from the simulation step {dt}; "
-                "the CPG is updated once per physics step, so they must be equal"
+                "the CPG is updated once per mini-step of the simulation, so they must be equal"
             )
         self.cpg = CPG.from_params(params)
         self.action_space = gym.spaces.Box(-math.pi, math.pi, shape=(NUM_LEGS,), dtype=np.float32)

@@ -39,7 +39,7 @@ def _bounds(value: MorphologyBounds | Mapping | None) -> MorphologyBounds:
 def make_vanilla_env(
     morphology=None, robot=None, sim=None, bounds=None, render_mode=None, urdf_dir=None
 ) -> QuadrupedEnv:
-    """The raw env: 4 joint targets per physics step (the "vanilla DRL" ablation)."""
+    """The raw env: 4 joint targets per mini-step of ``sim.dt`` (the "vanilla DRL" ablation)."""
     return QuadrupedEnv(
         morphology=morphology,
         robot=_coerce(RobotSpec, robot),
