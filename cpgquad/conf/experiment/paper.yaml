@@ -5,7 +5,8 @@ training:
   steps_per_morphology: 1000   # one Table-I episode per body (our reading of Alg. 1); Coadaptation
                                # uses 100 episodes x 1000 steps (300 for the initial designs),
                                # ~3.5 h per body at the ~0.125 s of CPU per DualSAC RL step here
-                               # at 1/1200 s (the default 1/4800 s adds ~24 ms of physics)
+                               # at 1/1200 s (at the default 1/4800 s a searched body's
+                               # iteration takes ~1.4x as long: README, paper-scale study)
   initial_steps_per_morphology: null  # the same as later bodies (measured at quick scale only)
   episode_steps: 1000
 evaluation:

@@ -5,10 +5,10 @@ defaults:
   # cpgquad-export and the robot; the library's and the other apps' default stays the paper's.
   - override /cpg: mg90s
   # 1/1200 s instead of the default 1/4800 s: at 4 Hz an RL step is 60 mini-steps, whose
-  # physics costs 77-94 ms at 1/4800 s against 24 ms (3.3-3.8x, python -m benchmarks.step_cost
-  # --cpg-hz 4). At 4 Hz, 1/1200 s keeps every sign and each body's order of the gaits, not
-  # every distance to 5 % (studies/timestep_convergence.md section 4f): check a distance of the
-  # run's gait.json at the default with
+  # physics costs 32.6 ms at 1/4800 s against 9.1 ms on a quiet machine (3.6x, python -m
+  # benchmarks.step_cost --cpg-hz 4). At 4 Hz, 1/1200 s keeps every sign and each body's order
+  # of the gaits, not every distance to 5 % (studies/timestep_convergence.md section 4f): check
+  # a distance of the run's gait.json at the default with
   #   cpgquad-gaits mode=policy policy.path=<run>/gait.json cpg=mg90s
   - override /sim: pybullet_fast
 iterations: 10
