@@ -6,7 +6,7 @@ training:
                                # uses 100 episodes x 1000 steps (300 for the initial designs),
                                # ~3.5 h per body at the ~0.125 s of CPU per DualSAC RL step here
                                # at 1/1200 s (at the default 1/4800 s a searched body's
-                               # iteration takes ~1.4x as long: README, paper-scale study)
+                               # iteration takes 1.4-1.6x as long: README, paper-scale study)
   initial_steps_per_morphology: null  # the same as later bodies (measured at quick scale only)
   episode_steps: 1000
 evaluation:
