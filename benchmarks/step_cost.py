@@ -40,17 +40,21 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=30, help="RL steps per rollout")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved measurement rounds")
     args = parser.parse_args()
-    default = SimParams()
+    default = (SimParams().substeps, SimParams().solver_iterations)
     settings = [parse(s) for s in args.settings]
-    if (default.substeps, default.solver_iterations) not in settings:
-        settings.append((default.substeps, default.solver_iterations))
+    if default not in settings:
+        settings.append(default)
     phases = ConstantPhases(np.array([CLASSICAL_GAITS["trot"]]))
     times: dict[tuple[int, int], list[float]] = {s: [] for s in settings}
-    evaluators = {}
-    for substeps, iterations in settings:
-        sim = SimParams(substeps=substeps, solver_iterations=iterations)
-        kwargs = {"sim": sim, "cpg": CPGParams(f=args.cpg_hz, dt=sim.dt), "robot": RobotSpec()}
-        evaluators[(substeps, iterations)] = CandidateEvaluator(kwargs, args.steps, seed=0)
+    sims = {(s, i): SimParams(substeps=s, solver_iterations=i) for s, i in settings}
+    evaluators = {
+        setting: CandidateEvaluator(
+            {"sim": sim, "cpg": CPGParams(f=args.cpg_hz, dt=sim.dt), "robot": RobotSpec()},
+            args.steps,
+            seed=0,
+        )
+        for setting, sim in sims.items()
+    }
     try:
         for round_index in range(args.rounds):
             for setting, evaluator in evaluators.items():
@@ -61,10 +65,11 @@ def main() -> None:
         for evaluator in evaluators.values():
             evaluator.close()
     cost = {s: statistics.median(t) for s, t in times.items()}
-    reference = cost[(default.substeps, default.solver_iterations)]
+    reference = cost[default]
     for (substeps, iterations), seconds in cost.items():
         print(
-            f"1/{round(240 * substeps)} s, {iterations} it: {1e3 * seconds:6.1f} ms per RL step "
+            f"1/{round(1 / sims[substeps, iterations].physics_dt)} s, {iterations} it: "
+            f"{1e3 * seconds:6.1f} ms per RL step "
             f"at {args.cpg_hz:g} Hz, {seconds / reference:.2f}x the default's"
         )
     first = settings[0]

@@ -188,6 +188,7 @@ def simulate(
     ``batch`` seeds at a time go through every setting and body, so a stopped run has its
     settings compared on the same seeds; ``rollouts`` is saved to ``raw`` after each batch.
     """
+    bodies, gaits = bodies or list(BODIES), gaits or list(CLASSICAL_GAITS)
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
         evaluators = {
@@ -195,10 +196,10 @@ def simulate(
         }
         for first in range(0, len(seeds), batch):
             for setting, evaluator in evaluators.items():
-                for body_name in bodies or list(BODIES):
+                for body_name in bodies:
                     todo = [
                         (gait, seed)
-                        for gait in gaits or list(CLASSICAL_GAITS)
+                        for gait in gaits
                         for seed in seeds[first : first + batch]
                         if (cpg_name, setting, body_name, gait, seed) not in rollouts
                     ]

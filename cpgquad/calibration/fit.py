@@ -392,9 +392,8 @@ def calibrated_config(calibration: Calibration, result: CalibrationResult) -> st
     also sets ``sim.substeps`` to the physics step the fit was made at: fitted values make up for
     the model's error at that step, and the distances change with it.
     """
-    s = calibration.settings
-    substeps = calibration.env_kwargs["sim"].substeps
-    groups: dict[str, dict[str, float]] = {"sim": {"substeps": substeps}}
+    s, sim = calibration.settings, calibration.env_kwargs["sim"]
+    groups: dict[str, dict[str, float]] = {"sim": {"substeps": sim.substeps}}
     for key, value in result.values.items():
         group, _, name = key.partition(".")
         groups.setdefault(group, {})[name] = value
@@ -406,8 +405,8 @@ def calibrated_config(calibration: Calibration, result: CalibrationResult) -> st
         f" seed {s.seed}, {s.seconds} s simulated per measurement. Loss {result.loss:.4g} "
         f"(start model {result.start_loss:.4g}).",
         "# Start values: " + ", ".join(f"{k} = {v:.4g}" for k, v in result.start_values.items()),
-        f"# Fitted at the physics step 1/{round(1 / calibration.env_kwargs['sim'].physics_dt)} s"
-        f" (sim.substeps = {substeps}, set below): the fit holds there",
+        f"# Fitted at the physics step 1/{round(1 / sim.physics_dt)} s"
+        f" (sim.substeps = {sim.substeps}, set below): the fit holds there",
         "# Use: cpgquad-gaits --config-dir <this run folder> calibrated=fit",
     ]
     body = groups
